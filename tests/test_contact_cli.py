@@ -88,8 +88,8 @@ def test_contact_figures_render_from_a_real_file(tmp_path):
     out = tmp_path / "c.h5"
     assert udrill("contact", "--out", str(out)).returncode == 0
     files = plots.plot_file(out)
-    assert sorted(f.name for f in files) == ["c-contact_profile.png", "c-penetration.png",
-                                             "c-stress_map.png"]
+    assert sorted(f.name for f in files) == ["c-blow.png", "c-contact_profile.png",
+                                             "c-penetration.png", "c-stress_map.png"]
     assert all(f.stat().st_size > 10_000 for f in files)
     data = plots.read_group(out, "contact")
     fig = plots.stress_map_figure(data)

@@ -549,6 +549,8 @@ class ContactSettings(Strict):
     grid: tuple[Annotated[int, Field(ge=2, le=400)], Annotated[int, Field(ge=2, le=400)]] = (
         81, 61)
     extent: Annotated[Number, Positive] = Field(3.0, description="stress grid: 0..extent*a")
+    elastic_stem: bool = Field(True, description="also solve the blow on the elastic stem "
+                               "(d'Alembert waves, docs/model.md 5.7.1), beside the rigid one")
 
 
 ROCK_RECORD = ("name", "measured_rate_mm_min", "drillability", "sources", "ranges", "rules")

@@ -710,7 +710,9 @@ def blow_with_energy(mass: float, energy: float, k1: float, k2: float,
 def _blow_result(mass, v0, k1, k2, d_start, s):
     t, d, f, v = s["hist"]
     e_in = 0.5 * mass * v0 * v0
-    e_out = 0.5 * mass * s["v_out"] ** 2
+    # a blow that crushes nothing stays on an elastic line: it absorbs nothing (exactly, not
+    # the round-off of e_in - e_out)
+    e_out = 0.5 * mass * s["v_out"] ** 2 if s["new_dr"] > d_start else e_in
     return BlowResult(
         mass_kg=mass, impact_velocity_m_s=v0, k1_n_m=k1, k2_n_m=k2, initial_depth_m=d_start,
         peak_force_n=s["peak_f"], peak_penetration_m=s["peak_d"] - d_start,
@@ -956,6 +958,8 @@ class ContactRun:
     k2_n_m: float
     rock: str
     threshold_n: float = 0.0  # crushing threshold F_c of the rock law
+    block_velocity_after_m_s: float | None = None  # the block after eq. 14 (None: no block)
+    elastic: object = None  # rod.ElasticBlow: the same blow on the elastic stem
     status: int = 0  # result.MESSAGES["contact"]: no soft failure, bad inputs raise
     message: str = "ok"
 
@@ -975,6 +979,14 @@ class ContactRun:
             "depth_after_blows_m": float(rep["final_depth_m"]),
             "energy_absorbed_in_blows_j": float(rep["energy_absorbed_j"]),
         })
+        if self.block_velocity_after_m_s is not None:
+            s["block_velocity_after_m_s"] = float(self.block_velocity_after_m_s)
+        if self.elastic is not None:
+            e = self.elastic.summary()
+            rename = {"stem_velocity_m_s": "velocity_after_m_s",
+                      "stem_vibration_energy_j": "vibration_energy_j"}
+            s.update({f"elastic_stem_{rename.get(k, k)}": v for k, v in e.items()})
+            s["elastic_to_rigid_peak_force"] = e["peak_force_n"] / self.single.peak_force_n
         s["paper"] = block("contact")
         return s
 
@@ -1006,13 +1018,14 @@ def analyze(cfg) -> ContactRun:
     m, big_m = cfg.free_mass.mass, cfg.stem.mass_kg
     law = blow_law(cfg)
     k1, k2 = law.k1, law.k2
+    block_after = None
     if s.energy is not None:
         v = math.sqrt(2 * s.energy / big_m)
     elif s.velocity is not None:
         v = s.velocity
     else:
         # block (speed -block_velocity, downwards) hits the stem at rest (eq. 14)
-        xdot, _ = stem_impact(-s.block_velocity, 0.0, big_m / m, cfg.free_mass.alpha2)
+        xdot, block_after = stem_impact(-s.block_velocity, 0.0, big_m / m, cfg.free_mass.alpha2)
         v = abs(xdot)
     rock = cfg.rock
     single = analyze_contact(cfg.stem.diameter / 2, rock.youngs_modulus, rock.poisson_ratio,
@@ -1022,4 +1035,33 @@ def analyze(cfg) -> ContactRun:
     times = [i * s.blow_interval for i in range(s.blows)]
     rep = repeated_blows(big_m, [v] * s.blows, k1, k2, times=times, memory=s.memory,
                          t_end=s.blows * s.blow_interval, threshold=law.threshold)
-    return ContactRun(single, rep, v, k1, k2, rock.name, law.threshold)
+    elastic = None
+    if s.elastic_stem:
+        elastic = elastic_blow(cfg, law, None if block_after is None else s.block_velocity, v)
+    return ContactRun(single, rep, v, k1, k2, rock.name, law.threshold, block_after, elastic)
+
+
+def stem_rod(cfg):
+    """The config's stem as an elastic rod (:class:`ultradrill_cli.rod.Rod`): its length,
+    diameter and Young's modulus, and the density that gives the stem's mass (the material's,
+    unless ``stem.mass`` is set), so that the rigid and the elastic stem weigh the same."""
+    from .rod import Rod
+
+    st = cfg.stem
+    area = math.pi * st.diameter ** 2 / 4
+    return Rod(length=st.length, area=area, density=st.mass_kg / (area * st.length),
+               youngs_modulus=st.material.youngs_modulus)
+
+
+def elastic_blow(cfg, law, block_velocity, stem_velocity):
+    """The blow of :func:`analyze` on the elastic stem (docs/model.md 5.7.1): the block at
+    ``block_velocity`` on the resting stem in direct contact, its rebound made by the waves (no
+    eq. 14, no alpha2); or, with ``block_velocity`` None, the stem arriving at ``stem_velocity``
+    (m/s)."""
+    from .rod import block_blow
+
+    rod = stem_rod(cfg)
+    if block_velocity is None:
+        return block_blow(rod, 0.0, 0.0, law.k1, law.k2, law.threshold,
+                          stem_velocity=stem_velocity)
+    return block_blow(rod, cfg.free_mass.mass, block_velocity, law.k1, law.k2, law.threshold)

@@ -509,7 +509,8 @@ MAIN_OUTPUTS = {
     "impact": ["stem_impact_frequency_hz", "impulse_per_stem_impact_n_s",
                "energy_per_stem_impact_j", "power_to_stem_w", "penetration_m", "horn_impacts"],
     "contact": ["contact_stiffness_n_m", "ring_crack_force_n", "peak_force_n",
-                "penetration_per_blow_m", "energy_absorbed_j"],
+                "penetration_per_blow_m", "energy_absorbed_j", "elastic_stem_peak_force_n",
+                "elastic_stem_vibration_energy_j"],
     "drill": ["rate_mm_min", "stem_impact_frequency_hz", "power_to_stem_w"],
 }
 
@@ -519,8 +520,10 @@ def sweep_outputs(sw: SweepData) -> list[str]:
     change, such as ``simulated_time_s``, is not a result of it), the solver's main ones
     first; with a single finished case, its finite outputs."""
     def varies(v):
+        # a spread within 1e-9 of the magnitude is the solvers' own accuracy, not a result
+        # (the elastic stem's peak force is independent of its length, computed to ~1e-12)
         f = v[np.isfinite(v)]
-        return f.size > 1 and np.ptp(f) > 1e-12 * max(np.max(np.abs(f)), 1e-300)
+        return f.size > 1 and np.ptp(f) > 1e-9 * max(np.max(np.abs(f)), 1e-300)
 
     finite = [k for k, v in sw.outputs.items() if np.any(np.isfinite(v))]
     single = max((int(np.isfinite(v).sum()) for v in sw.outputs.values()), default=0) <= 1
@@ -807,10 +810,49 @@ def penetration_figure(data: GroupData) -> Figure:
     return fig
 
 
+def blow_figure(data: GroupData) -> Figure:
+    """One blow, rigid and elastic stem side by side: the force at the rock against time
+    (and, for the elastic stem, the force between block and stem top), from the block's
+    arrival; the rigid stem's contact starts when the block has struck it (eq. 14)."""
+    a, s = data.arrays, data.summary
+    e = {k[len("elastic_stem_"):]: v for k, v in s.items() if k.startswith("elastic_stem_")}
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    ax.plot(a["blow_time"] * 1e6, a["blow_force"], color="C0", lw=1.6, gid="rigid_rock_force",
+            label=f"rigid stem, at the rock (peak {s.get('peak_force_n', float('nan')):.0f} N)")
+    if "elastic_time" in a:
+        t = a["elastic_time"] * 1e6
+        ax.plot(t, a["elastic_rock_force"], color="C3", lw=1.6, gid="elastic_rock_force",
+                label=f"elastic stem, at the rock (peak {e.get('peak_force_n', float('nan')):.0f}"
+                " N)")
+        if "top_contacts" in e:
+            ax.plot(t, a["elastic_top_force"], color="C3", lw=1.0, ls="--",
+                    gid="elastic_top_force", label="elastic stem, block on its top")
+        tau = e.get("transit_time_s")
+        end = a["blow_time"][-1]
+        if tau:
+            end = max(end, tau + (e.get("contact_time_s") or 0.0))
+            ax.axvline(tau * 1e6, color="0.5", lw=0.8, ls=":", gid="transit")
+            ax.text(tau * 1e6, ax.get_ylim()[1], " L/c", va="top", fontsize=8, color="0.4")
+        ax.set_xlim(0, 1.6 * end * 1e6)
+    f_c = s.get("crushing_threshold_n")
+    if f_c and f_c < 1.5 * max(np.max(a["blow_force"]), e.get("peak_force_n", 0.0)):
+        ax.axhline(f_c, color="k", lw=0.8, ls="-.", gid="threshold",
+                   label=f"crushing threshold {f_c:.0f} N")
+    ax.set_xlabel(label("time from the block's arrival", "µs"))
+    ax.set_ylabel(label("force", "N"))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(f"one blow on {s.get('rock', '?')}: rigid against elastic stem", fontsize=10)
+    fig.suptitle(_run_title(data), fontsize=9, color="0.4")
+    fig.tight_layout()
+    return fig
+
+
 def contact_figures(path: Path) -> list[tuple[str, Figure]]:
     data = read_group(path, "contact")
     return [("contact_profile", contact_profile_figure(data)),
-            ("stress_map", stress_map_figure(data)), ("penetration", penetration_figure(data))]
+            ("stress_map", stress_map_figure(data)), ("penetration", penetration_figure(data)),
+            ("blow", blow_figure(data))]
 
 
 def rates_figure(data: GroupData) -> Figure:

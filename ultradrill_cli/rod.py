@@ -690,3 +690,173 @@ def evaluate(pieces, quantity: str, t) -> np.ndarray:
         return cheb.chebval(2.0 * (ts - pc.t0) / (pc.t1 - pc.t0) - 1.0, pc.c[quantity])
 
     return _by_piece(pieces, t, t, True, np.nan, value)
+
+
+# ---------------------------------------------------------------------------------------------
+# One blow of the drill: the block on the elastic stem resting on the rock
+
+
+@dataclass
+class ElasticBlow:
+    """One blow of the block on the elastic stem resting on virgin rock (docs/model.md 5.7.1).
+
+    SI units; velocities positive *up* (the drill's z, away from the rock), as in
+    :mod:`ultradrill_cli.contact`.  ``t`` (s), ``rock_force`` and ``top_force`` (N, at the
+    foot and between block and stem top) sample the run 50 times per transit time (of the
+    default run).  The rock's *first* contact episode is the blow: ``contact_time_s`` runs from
+    its start (the wave's arrival at the foot, ``tau``; 0 for a stem arriving on its own) to the
+    rock's first release, ``peak_force_n`` is the largest rock force in
+    it, ``energy_absorbed_j`` what the rock dissipated in it (crushing and fracture, (M51)) and
+    ``energy_absorbed_run_j`` over the whole run (later contacts of the ringing stem included),
+    ``permanent_penetration_m`` the depth it removed.  ``rock_contacts`` and ``top_contacts``
+    count the contact episodes over the whole run (the block may strike the stem top more than
+    once: the waves make the rebound).  At the end of the run the block moves at
+    ``block_velocity_after_m_s``, the stem's centre of mass at ``stem_velocity_m_s``, and
+    ``stem_vibration_energy_j`` is the stem's energy less that of its rigid-body motion:
+    elastic waves still ringing.  ``energy_balance_error``: the largest change of the total
+    energy (block, stem waves, the rock's work) over the run, relative to the block's energy."""
+
+    block_mass_kg: float
+    block_velocity_m_s: float
+    stem_mass_kg: float
+    impedance_n_s_m: float
+    transit_time_s: float
+    duration_s: float
+    peak_force_n: float
+    contact_time_s: float
+    energy_in_j: float
+    energy_absorbed_j: float
+    energy_absorbed_run_j: float
+    permanent_penetration_m: float
+    rock_contacts: int
+    top_contacts: int
+    block_velocity_after_m_s: float
+    stem_velocity_m_s: float
+    stem_vibration_energy_j: float
+    energy_balance_error: float
+    pieces: int
+    t: np.ndarray = field(repr=False)
+    rock_force: np.ndarray = field(repr=False)
+    top_force: np.ndarray = field(repr=False)
+
+    def summary(self) -> dict:
+        """The blow's figures (plain JSON types, names with units); without a block, none of
+        the block's."""
+        out = {
+            "impedance_n_s_m": self.impedance_n_s_m,
+            "transit_time_s": self.transit_time_s,
+            "peak_force_n": self.peak_force_n,
+            "contact_time_s": self.contact_time_s,
+            "energy_in_j": self.energy_in_j,
+            "energy_absorbed_j": self.energy_absorbed_j,
+            "energy_absorbed_run_j": self.energy_absorbed_run_j,
+            "permanent_penetration_m": self.permanent_penetration_m,
+            "rock_contacts": self.rock_contacts,
+            "top_contacts": self.top_contacts,
+            "block_velocity_after_m_s": self.block_velocity_after_m_s,
+            "stem_velocity_m_s": self.stem_velocity_m_s,
+            "stem_vibration_energy_j": self.stem_vibration_energy_j,
+            "energy_balance_error": self.energy_balance_error,
+            "duration_s": self.duration_s,
+        }
+        if self.block_mass_kg == 0:
+            del out["top_contacts"], out["block_velocity_after_m_s"]
+        return out
+
+
+BLOW_TRANSITS = 60
+"""Default length of a blow's run, in transit times (about 1.2 ms for the prototype's stem):
+the block has left and the rock released well before (the first release comes after 2-4)."""
+
+
+def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2: float,
+               threshold: float = 0.0, contact_stiffness: float = math.inf,
+               stem_velocity: float = 0.0, transits: int = BLOW_TRANSITS,
+               nodes: int = 32) -> ElasticBlow:
+    """The block striking the elastic stem that stands, stress-free, on virgin rock.
+
+    The block (``block_mass`` kg at ``block_velocity`` m/s towards the rock) touches the top of
+    the stem at t = 0 in direct contact (M63), or behind ``contact_stiffness`` (M64); the foot
+    stands on the threshold law (M50) with removal.  With ``block_mass = 0`` there is no block:
+    the stem itself arrives at the rock at ``stem_velocity`` (its top free), the elastic
+    counterpart of :func:`ultradrill_cli.contact.blow`.  Gravity and the spring force are left
+    out (a few newtons against blows of hundreds to thousands), as in that rigid blow.
+
+    Parameters
+    ----------
+    rod : Rod
+        The stem.
+    block_mass, block_velocity : float
+        The block (kg, m/s; the speed's sign is ignored: it moves towards the rock); mass 0:
+        no block.
+    k1, k2, threshold : float
+        The rock law: crushing and elastic stiffness (N/m), crushing threshold F_c (N).
+    contact_stiffness : float
+        Block-stem contact stiffness (N/m); ``inf``: direct contact.
+    stem_velocity : float
+        The stem's own speed towards the rock at t = 0 (m/s; sign ignored).
+    transits : int
+        Length of the run in transit times (at least four half-periods of the rigid stem and
+        block on the crushing branch).
+    nodes : int
+        Chebyshev nodes per piece.
+
+    Returns
+    -------
+    ElasticBlow
+    """
+    v, v_stem = abs(float(block_velocity)), abs(float(stem_velocity))
+    has_block = block_mass > 0
+    if not ((has_block and v > 0) or (not has_block and v_stem > 0)):
+        raise ValueError("block_blow needs a block with a positive speed, or no block and a "
+                         "stem with a positive speed")
+    tau = rod.transit_time
+    # long enough for the slowest rigid-body contact too (a short, stiff stem): four
+    # half-periods of stem and block on the crushing branch
+    duration = max(transits * tau, 4 * math.pi * math.sqrt((rod.mass + block_mass) / k1))
+    top = (Top(kind="mass", mass=block_mass, velocity=v, contact_stiffness=contact_stiffness)
+           if has_block else Top(kind="free"))
+    p = RodParams(rod, top, Foot(kind="rock", k1=k1, k2=k2, threshold=threshold, removal=True),
+                  rod_velocity=v_stem, duration=duration, nodes=nodes,
+                  sample_dt=duration / (50 * transits))
+    res = solve(p)
+    if res.status != 0:
+        raise RuntimeError(f"the elastic blow stopped: {res.message}")
+    events = list(zip(res.event_where, res.event_kind, res.event_t, res.event_value))
+    releases = [t for w, k, t, _ in events if w == "foot" and k == "release"]
+    t_rel = releases[0] if releases else float(res.t_win[-1])
+    # the first contact episode: its largest force is at its last turning point on the
+    # crushing branch (an unload event), or, below the threshold, inside a piece (fine grid)
+    unloads = [val for w, k, t, val in events if w == "foot" and k == "unload" and t <= t_rel]
+    ts = np.linspace(0.0, t_rel, 4001)
+    force = evaluate(res.foot_pieces, "N", ts)
+    i = int(np.nanargmax(force))          # refined: a grid 2000 times finer around the best
+    fine = np.linspace(ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)], 4001)
+    peak = max([float(np.nanmax(evaluate(res.foot_pieces, "N", fine)))] + unloads)
+    if unloads:             # (M50)-(M51): the episode's depth, crater and dissipation
+        d_max = threshold / k2 + (max(unloads) - threshold) / k1
+        d_r = permanent_penetration(d_max, k1, k2, threshold)
+        absorbed = episode_dissipation(d_max, k1, k2, threshold)
+    else:
+        d_r = absorbed = 0.0
+    led = res.ledger
+    mom = float(led["rod_momentum"][-1])                 # down positive
+    e_in = 0.5 * block_mass * v * v + 0.5 * rod.mass * v_stem * v_stem
+    drift = float(np.max(np.abs(led["total_energy"] - led["total_energy"][0])))
+    block_v = (float(evaluate(res.top_pieces, "V", [res.t_win[-1] * (1 - 1e-12)])[0])
+               if has_block else float("nan"))
+    smp = res.samples
+    return ElasticBlow(
+        block_mass_kg=block_mass, block_velocity_m_s=v, stem_mass_kg=rod.mass,
+        impedance_n_s_m=rod.impedance, transit_time_s=tau, duration_s=float(res.t_win[-1]),
+        peak_force_n=float(peak), contact_time_s=(float(t_rel - (tau if has_block else 0.0)) if releases
+                        else float("nan")),
+        energy_in_j=e_in, energy_absorbed_j=absorbed,
+        energy_absorbed_run_j=float(led["dissipation"][-1]), permanent_penetration_m=d_r,
+        rock_contacts=1 + sum(1 for w, k, _, _ in events if w == "foot" and k == "contact"),
+        top_contacts=(1 + sum(1 for w, k, _, _ in events if w == "top" and k == "contact")
+                      if has_block else 0),
+        block_velocity_after_m_s=-block_v, stem_velocity_m_s=-mom / rod.mass,
+        stem_vibration_energy_j=float(led["rod_energy"][-1]) - mom * mom / (2 * rod.mass),
+        energy_balance_error=drift / e_in, pieces=int(res.counters["pieces"]),
+        t=smp["t"], rock_force=smp["foot_N"], top_force=smp["top_N"])

@@ -353,6 +353,43 @@ def ledger_table(rows: list[dict], console) -> None:
     console.print(table)
 
 
+BLOW_ROWS = (
+    ("peak force at the rock", "peak_force_n", "peak_force_n"),
+    ("contact time with the rock", "contact_time_s", "contact_time_s"),
+    ("energy the rock absorbed (crushing, fracture)", "energy_absorbed_j", "energy_absorbed_j"),
+    ("permanent penetration", "permanent_penetration_m", "penetration_per_blow_m"),
+    ("block after the blow (up +)", "block_velocity_after_m_s", "block_velocity_after_m_s"),
+    ("stem after the blow (up +)", "velocity_after_m_s", "rebound_velocity_m_s"),
+    ("energy left ringing in the stem", "vibration_energy_j", None),
+)
+
+
+def blow_table(summary: dict, console) -> None:
+    """``udrill contact``: the blow on the rigid and on the elastic stem side by side."""
+    from rich.table import Table
+
+    pre = "elastic_stem_"
+    e = {k[len(pre):]: v for k, v in summary.items() if k.startswith(pre)}
+    if not e:
+        return
+    table = Table(title="one blow: rigid against elastic stem (docs/model.md 5.7.1)",
+                  title_justify="left")
+    for col, just in (("figure", "left"), ("rigid", "right"), ("elastic", "right"),
+                      ("unit", "left")):
+        table.add_column(col, justify=just)
+    for name, key_e, key_r in BLOW_ROWS:
+        if key_e not in e:
+            continue
+        rigid = summary.get(key_r) if key_r else (0.0 if key_e.endswith("_j") else None)
+        table.add_row(name, fmt(rigid) if rigid is not None else "-", fmt(e[key_e]),
+                      _unit(key_e))
+    table.caption = (f"elastic: impedance {fmt(e.get('impedance_n_s_m'))} N s/m, "
+                     f"transit L/c {fmt(e.get('transit_time_s'))} s, energy balance "
+                     f"{e['energy_balance_error']:.1e}; rigid: eq. 14, then the rigid stem on "
+                     "the rock")
+    console.print(table)
+
+
 def figures_table(title: str, summary: dict, console) -> None:
     """A result's summary figures with their units; a multi-rock drill run as its two rock
     tables."""
@@ -370,6 +407,7 @@ def figures_table(title: str, summary: dict, console) -> None:
             continue
         table.add_row(key, fmt(value), _unit(key))
     console.print(table)
+    blow_table(summary, console)
     ledger_table(summary.get("rocks") or [], console)
     paper_table(title, summary.get("paper") or {}, console)
 

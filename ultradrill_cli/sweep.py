@@ -42,6 +42,8 @@ ALIASES: dict[str, tuple[str, str]] = {
     "gravity": ("environment.gravity", "impact"),
     "rock": ("rock", "drill"),
     "stem_diameter": ("stem.diameter", "impact"),
+    "stem_length": ("stem.length", "contact"),
+    "block_velocity": ("simulation.contact.block_velocity", "contact"),
     "horn_length": ("transducer.horn[-1].length", "impedance"),
     "rings": ("transducer.stack.rings", "impedance"),
 }

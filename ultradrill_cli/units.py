@@ -251,6 +251,9 @@ DIMENSIONLESS_FIGURES = frozenset({
     "transducer_efficiency",
     "free_mass_efficiency",
     "removal_efficiency", "overall_efficiency", "collisions", "pinches", "stress_margin",
+    "rock_contacts", "top_contacts", "elastic_to_rigid_peak_force",
+    "elastic_stem_rock_contacts", "elastic_stem_top_contacts",
+    "elastic_stem_energy_balance_error",
 })
 
 

@@ -96,6 +96,14 @@ def contact_groups(run) -> dict:
                            "penetration over the repeated blows (Fig. 11)"),
         "force": Var(run.repeated.force, "N", ("time",), "contact force, repeated blows"),
     }
+    if run.elastic is not None:
+        e = run.elastic
+        coords["elastic_time"] = Var(e.t, "s", ("elastic_time",),
+                                     "time from the block's arrival on the elastic stem")
+        variables["elastic_rock_force"] = Var(e.rock_force, "N", ("elastic_time",),
+                                              "force at the rock, elastic stem")
+        variables["elastic_top_force"] = Var(e.top_force, "N", ("elastic_time",),
+                                             "force between block and stem top, elastic stem")
     for name, desc in (("sigma_r", "radial stress"), ("sigma_theta", "hoop stress"),
                        ("sigma_z", "axial stress"), ("tau_rz", "shear stress"),
                        ("sigma_1", "largest principal stress (tensile positive)")):
