@@ -9,6 +9,7 @@ from conftest import udrill
 
 from ultradrill_cli import paper
 from ultradrill_cli.requirements import (
+    ALSO_HOLDS,
     OPERATORS,
     SOLVER_FIGURES,
     Requirement,
@@ -128,23 +129,25 @@ def test_requirement_is_frozen_and_printable():
         r.value = 1.0
 
 
-@pytest.mark.parametrize("command, solver", [("impedance", "impedance"), ("impact", "impact")])
+@pytest.mark.parametrize("command, solver", [("impedance", "impedance"), ("impact", "impact"),
+                                             ("contact", "contact")])
 def test_figure_tables_match_the_solvers_json(command, solver):
     # meta-test: every numeric figure a solver prints is known to the requirements, and to
     # that solver; every listed figure is printed
     args = [command, "--json", "--no-save"]
-    args += ["--points", "201"] if command == "impedance" else ["--duration", "0.005"]
+    args += {"impedance": ["--points", "201"], "impact": ["--duration", "0.005"],
+             "contact": ["--set", "simulation.contact.grid=[11,11]"]}[command]
     out = udrill(*args)
     summary = json.loads(out.stdout)
     numeric = {k for k, v in summary.items() if k != "output_file"
                and not isinstance(v, (str, list, bool, dict))}
-    assert numeric == set(SOLVER_FIGURES[solver])
+    assert numeric == set(SOLVER_FIGURES[solver]) | set(ALSO_HOLDS.get(solver, ()))
     # the paper's values are not figures: their own block, none of them nameable
     assert summary["paper"] == paper.block(solver)
     for name in summary["paper"]:
         with pytest.raises(RequirementError, match="only computed figures"):
             parse(f"paper.{name} > 0")
-    for name in numeric:
+    for name in numeric - set(ALSO_HOLDS.get(solver, ())):
         r = parse(f"{name} > 0")
         assert r.solver == solver
 

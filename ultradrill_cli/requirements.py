@@ -44,8 +44,23 @@ SOLVER_FIGURES: dict[str, tuple[str, ...]] = {
         "rock_dissipation_power_w", "energy_balance_error",
     ),
     "contact": (
-        "contact_stiffness_n_m", "ring_crack_force_n", "peak_force_n", "penetration_per_blow_m",
-        "energy_absorbed_j", "depth_after_blows_m", "crushing_threshold_n",
+        "radius_m", "pressure_index_n", "contact_stiffness_n_m", "ring_crack_force_n",
+        "ring_crack_r_m", "ring_crack_z_m", "crushing_force_n", "peak_force_n",
+        "centre_pressure_pa", "peak_mean_pressure_pa", "elastic_displacement_m",
+        "penetration_per_blow_m", "peak_penetration_m", "contact_time_s", "energy_in_j",
+        "energy_absorbed_j", "energy_returned_j", "rebound_velocity_m_s",
+        "peak_tensile_stress_pa", "stem_velocity_m_s", "loading_stiffness_n_m",
+        "unloading_stiffness_n_m", "crushing_threshold_n", "depth_after_blows_m",
+        "energy_absorbed_in_blows_j", "block_velocity_after_m_s",
+        # the same blow on the elastic stem (docs/model.md 5.7.1)
+        "elastic_stem_impedance_n_s_m", "elastic_stem_transit_time_s",
+        "elastic_stem_peak_force_n", "elastic_stem_contact_time_s", "elastic_stem_energy_in_j",
+        "elastic_stem_energy_absorbed_j", "elastic_stem_energy_absorbed_run_j",
+        "elastic_stem_permanent_penetration_m", "elastic_stem_rock_contacts",
+        "elastic_stem_top_contacts", "elastic_stem_block_velocity_after_m_s",
+        "elastic_stem_velocity_after_m_s", "elastic_stem_vibration_energy_j",
+        "elastic_stem_energy_balance_error", "elastic_stem_duration_s",
+        "elastic_to_rigid_peak_force",
     ),
     "drill": (
         "rate_mm_min", "rate_stderr_mm_min", "log_error",
@@ -63,6 +78,7 @@ SOLVER_FIGURES: dict[str, tuple[str, ...]] = {
 #: solver comes first in SOLVER_OF): the drill's electrical power is that of the loaded
 #: transducer at the drive voltage that holds its horn amplitude, not the free transducer's
 ALSO_HOLDS: dict[str, tuple[str, ...]] = {
+    "contact": ("blows",),
     "drill": ("drive_voltage_v", "drive_frequency_hz", "electrical_power_w", "horn_amplitude_m",
               "stem_impact_frequency_hz", "stem_impacts", "force_balance_error"),
 }
