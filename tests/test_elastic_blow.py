@@ -145,3 +145,96 @@ def test_stem_length_is_a_sweep_alias():
     from ultradrill_cli.sweep import resolve_name
 
     assert resolve_name("stem_length") == ("stem.length", "contact")
+
+
+# --- an independent method: a lumped chain with the rock law at its foot -----------------------
+
+
+def chain_blow(rod, m, v, k1, k2, f_c, n_el, t_end):
+    """The block (direct contact, unilateral) on a chain of ``n_el`` lumped elements whose foot
+    node stands on the threshold law (M50), written here on its own: elastic k2 on virgin rock
+    up to F_c, then the crushing envelope F_c + k1 (d - F_c / k2), unloading and reloading along
+    k2 from the deepest point; velocity Verlet.  Returns the first episode's peak force, the
+    foot's depth when the rock lets it go (the crater), the work the foot did on the rock
+    (integral of N dw over the episode) and the time of the first separation of the block."""
+    dx = rod.length / n_el
+    k = rod.youngs_modulus * rod.area / dx
+    mi = np.full(n_el + 1, rod.density * rod.area * dx)
+    mi[0] /= 2
+    mi[-1] /= 2
+    dt = 0.25 * dx / rod.wave_speed
+    u, vel = np.zeros(n_el + 1), np.zeros(n_el + 1)
+    vel[0] = v
+    merged, d_max, crushing = True, 0.0, False
+    peak, work, t_sep, crater, touched = 0.0, 0.0, None, None, False
+
+    def rock(d):
+        nonlocal d_max, crushing
+        if d <= 0.0 and d_max == 0.0:
+            return 0.0
+        env = f_c + k1 * (d - f_c / k2) if d > f_c / k2 else k2 * d
+        if d >= d_max:
+            d_max = d
+            return env
+        f_un = envelope_at(d_max) - k2 * (d_max - d)
+        return max(f_un, 0.0)
+
+    def envelope_at(d):
+        return f_c + k1 * (d - f_c / k2) if d > f_c / k2 else k2 * d
+
+    def accel():
+        s = k * (u[:-1] - u[1:])
+        f = np.zeros_like(u)
+        f[:-1] -= s
+        f[1:] += s
+        n_rock = rock(u[-1])
+        f[-1] -= n_rock
+        acc = f / mi
+        if merged:
+            acc[0] = f[0] / (mi[0] + m)
+        return acc, s[0], n_rock
+
+    t = 0.0
+    acc, s0, n_rock = accel()
+    while t < t_end:
+        w0 = u[-1]
+        vel += 0.5 * dt * acc
+        u += dt * vel
+        n_old = n_rock
+        acc, s0, n_rock = accel()
+        vel += 0.5 * dt * acc
+        t += dt
+        if crater is None:
+            work += 0.5 * (n_old + n_rock) * (u[-1] - w0)
+            peak = max(peak, n_rock)
+            touched = touched or n_rock > 0
+            if touched and n_rock == 0.0 and d_max > 0:
+                crater = u[-1]
+        if merged and s0 < 0:
+            merged, t_sep = False, t
+    return peak, crater, work, t_sep
+
+
+def test_the_blow_against_a_lumped_chain():
+    """The crushing blow (block 5 g at 3 m/s, F_c = 1500 N) against the chain of 1000 and 2000
+    elements: peak force, crater, work on the rock (= the rock's dissipation after the release)
+    and the block's first separation converge to the rod solver, first order in the element
+    length (the separation time converges slowest, about as h^0.65)."""
+    m, v, f_c = 0.005, 3.0, 1500.0
+    b = R.block_blow(STEEL, m, v, K1, K2, threshold=f_c)
+    # the first separation of the block: the solver's top event
+    res = R.solve(R.RodParams(STEEL, R.Top(kind="mass", mass=m, velocity=v),
+                              R.Foot(kind="rock", k1=K1, k2=K2, threshold=f_c),
+                              duration=6 * STEEL.transit_time))
+    t_sep = next(t for t, w, k in zip(res.event_t, res.event_where, res.event_kind)
+                 if w == "top" and k == "separation")
+    t_end = b.contact_time_s + STEEL.transit_time * 1.2
+    exact = np.array([b.peak_force_n, b.permanent_penetration_m, b.energy_absorbed_j, t_sep])
+    errs = []
+    for n in (1000, 2000):
+        got = np.array(chain_blow(STEEL, m, v, K1, K2, f_c, n, t_end), dtype=float)
+        errs.append(np.abs(got / exact - 1))
+    # measured: 4.4e-4, 2.6e-3, 2.9e-3, 9.3e-3 at 2000 elements, each about 0.5-0.65 of its
+    # value at 1000: the chain's own first-order error, shrinking towards the rod solver
+    assert errs[1].max() < 1e-2, errs
+    assert np.all(errs[1] < 0.7 * errs[0]), errs
