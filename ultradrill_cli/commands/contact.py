@@ -10,8 +10,9 @@ from ._common import ConfigArg, JsonOpt, NoSaveOpt, OutOpt, PlotOpt, SetOpt, run
 
 RockOpt = Annotated[Optional[str], typer.Option(
     "--rock", help="Rock from the library (configs/rocks/: red-brick, sandstone, "
-    "melaleuca-stone, marble, green-rock, granite). Default: the config's rock (granite).",
-    show_default=False, metavar="NAME|all")]
+    "melaleuca-stone, marble, green-rock, granite). Default: the config's rock (granite). "
+    "Every rock: udrill sweep --param rock --solver contact.",
+    show_default=False, metavar="NAME")]
 
 
 def contact(config: ConfigArg = None, rock: RockOpt = None, set_: SetOpt = None,
