@@ -495,25 +495,45 @@ def start_exclusion(M, r, horizon, released):
     return 0.0
 
 
+BR_XPRE, BR_XCUR, BR_XBLK, BR_FPRE, BR_FCUR, BR_FBLK, BR_SPRE, BR_SCUR, BR_XTOL, BR_RTOL = \
+    range(10)
+BRENT_SIZE = 10
+"""Slots of Brent's state (:func:`brent_step`): the current point ``BR_XCUR`` and its value
+``BR_FCUR``, the previous point, the bracket's other end, the last two steps, the tolerances."""
+
+
 @njit
-def brent(M, r, xa, xb, fa, fb):
-    """Root of row r bracketed by [xa, xb] (fa fb < 0): inverse quadratic / secant steps kept
-    inside the bracket, else bisection, until the bracket is below XTOL + RTOL |x|."""
-    xpre, xcur = xa, xb
-    fpre, fcur = fa, fb
-    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    for _ in range(100):
-        if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
-            xblk, fblk = xpre, fpre
-            spre = xcur - xpre
-            scur = spre
-        if abs(fblk) < abs(fcur):
-            xpre, xcur, xblk = xcur, xblk, xcur
-            fpre, fcur, fblk = fcur, fblk, fcur
-        delta = (XTOL + RTOL * abs(xcur)) / 2.0
-        sbis = (xblk - xcur) / 2.0
-        if fcur == 0.0 or abs(sbis) < delta:
-            return xcur
+def brent_start(B, xa, xb, fa, fb, xtol, rtol):
+    """Brent's state ``B`` (``BRENT_SIZE`` floats) for a root bracketed by [xa, xb] (fa fb < 0
+    the function's values there), to be found to ``xtol + rtol |x|``."""
+    B[BR_XPRE], B[BR_XCUR], B[BR_XBLK] = xa, xb, 0.0
+    B[BR_FPRE], B[BR_FCUR], B[BR_FBLK] = fa, fb, 0.0
+    B[BR_SPRE], B[BR_SCUR], B[BR_XTOL], B[BR_RTOL] = 0.0, 0.0, xtol, rtol
+
+
+@njit
+def brent_step(B):
+    """One step of Brent's method (scipy's ``brentq``) on the state ``B``: inverse quadratic /
+    secant steps kept inside the bracket, else bisection.  True when ``B[BR_XCUR]`` is the
+    root (the bracket is below the tolerance, or the value there is 0); else ``B[BR_XCUR]`` is
+    the next point, whose value the caller puts in ``B[BR_FCUR]`` before the next step.
+
+    The one root refinement of the package: the caller evaluates its own function (a motion
+    row here, a Chebyshev piece in :mod:`ultradrill_cli.rod`), so the step needs none."""
+    xpre, xcur, xblk = B[BR_XPRE], B[BR_XCUR], B[BR_XBLK]
+    fpre, fcur, fblk = B[BR_FPRE], B[BR_FCUR], B[BR_FBLK]
+    spre, scur = B[BR_SPRE], B[BR_SCUR]
+    if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
+        xblk, fblk = xpre, fpre
+        spre = xcur - xpre
+        scur = spre
+    if abs(fblk) < abs(fcur):
+        xpre, xcur, xblk = xcur, xblk, xcur
+        fpre, fcur, fblk = fcur, fblk, fcur
+    delta = (B[BR_XTOL] + B[BR_RTOL] * abs(xcur)) / 2.0
+    sbis = (xblk - xcur) / 2.0
+    done = fcur == 0.0 or abs(sbis) < delta
+    if not done:
         if abs(spre) > delta and abs(fcur) < abs(fpre):
             if xpre == xblk:
                 stry = -fcur * (xcur - xpre) / (fcur - fpre)          # secant
@@ -535,8 +555,23 @@ def brent(M, r, xa, xb, fa, fb):
             xcur += scur
         else:
             xcur += delta if sbis > 0 else -delta
-        fcur = meval(M, r, xcur)
-    return xcur
+    B[BR_XPRE], B[BR_XCUR], B[BR_XBLK] = xpre, xcur, xblk
+    B[BR_FPRE], B[BR_FCUR], B[BR_FBLK] = fpre, fcur, fblk
+    B[BR_SPRE], B[BR_SCUR] = spre, scur
+    return done
+
+
+@njit
+def brent(M, r, xa, xb, fa, fb):
+    """Root of row r bracketed by [xa, xb] (fa fb < 0): :func:`brent_step` (at most 100 steps)
+    until the bracket is below XTOL + RTOL |x|."""
+    B = np.empty(BRENT_SIZE)
+    brent_start(B, xa, xb, fa, fb, XTOL, RTOL)
+    for _ in range(100):
+        if brent_step(B):
+            break
+        B[BR_FCUR] = meval(M, r, B[BR_XCUR])
+    return B[BR_XCUR]
 
 
 @njit

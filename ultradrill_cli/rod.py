@@ -30,6 +30,11 @@ with the spectral integration matrix (M62).  The number of terms is bounded by c
 sum reported).  Events (separation, recontact, the rock's branches) are roots of the
 interpolants, found by sampling and Brent's method (not certified).
 
+The per-piece work is written once, over floats and flat arrays (pieces as rows of a 2-D
+array, an end's state and parameters in named slots), and compiled with numba when it is
+installed (:mod:`ultradrill_cli.jit`); ``RodParams.kernel = "python"`` runs the same functions
+uncompiled.  The window-by-window driver :func:`solve` and the results stay in Python.
+
 An exact representation (sums of ``c s^p exp(lambda s)``, merged by rate and power) was built
 first and dropped: after many resonant reflections the polynomials are Laguerre-like and their
 monomial coefficients cancel (``docs/model.md`` 5.7 gives the measured error growth).
@@ -53,8 +58,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
-from scipy.optimize import brentq
 
+from .jit import compiling, njit, python_twin
+from .motion import BR_FCUR, BR_XCUR, BRENT_SIZE, brent_start, brent_step
 from .rock import envelope_force, episode_dissipation, permanent_penetration
 
 MESSAGES = {
@@ -69,14 +75,58 @@ coefficients ``~ I_k(4)``, below 1e-16 of the first from degree 23 on."""
 
 
 # ---------------------------------------------------------------------------------------------
+# Flat arrays of the kernel: slots and codes
+
+P_T0, P_T1, P_HARD, P_NC, P_C = 0, 1, 2, 3, 4
+"""A piece row: ``[t0, t1, hard (1.0 or 0.0), number of coefficients, coefficients...]``."""
+
+QUANTITIES = ("N", "v", "w", "V", "X")
+"""The quantities of an end, in the order of their coefficient blocks in a quantity row
+``[t0, t1, N coefficients, v coefficients, ...]`` (``nodes`` each; ``V``, ``X`` the mass's)."""
+NQ = len(QUANTITIES)
+
+# an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
+S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE = \
+    range(11)
+S_SIZE = 11
+
+# an end's parameters
+E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL = range(8)
+E_SIZE = 8
+
+TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
+TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
+FOOT_FREE, FOOT_WALL, FOOT_SPRING, FOOT_ROCK = range(4)
+FOOT_KINDS = ("free", "wall", "spring", "rock")
+PH_CONTACT, PH_FREE, PH_K1, PH_K2 = range(4)
+EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD = range(5)
+EVENT_NAMES = ("contact", "separation", "release", "crush", "unload")
+WHERE_TOP, WHERE_FOOT = 0, 1
+
+# the run's context: limits in, counters out
+(C_HMAX, C_FLOOR, C_RESOLVE, C_TAU, C_TINY_F, C_TINY_W, C_HALVINGS, C_UNRESOLVED,
+ C_TRUNCATED, C_TAIL, C_MAX_TERMS) = range(11)
+C_SIZE = 11
+
+# an event row: [t, where, kind, the end's force N]
+V_T, V_WHERE, V_KIND, V_VALUE = range(4)
+
+BRENT_TOL = 1e-15
+"""Absolute and relative tolerance of an event's root, in the piece's own ``x`` on [-1, 1]."""
+FACTORIALS = np.array([1.0, 1.0, 2.0, 6.0])
+
+
+# ---------------------------------------------------------------------------------------------
 # Chebyshev pieces
 
 
 @lru_cache(maxsize=8)
 def _basis(n: int):
     """Lobatto points on [-1, 1] (ascending), values -> coefficients, the integration matrix
-    from the left end (for the local time ``s = h (x + 1) / 2``: ``int_0^s f = h Q f``) and
-    Gauss-Legendre nodes and weights (exact for products of two pieces)."""
+    from the left end (for the local time ``s = h (x + 1) / 2``: ``int_0^s f = h Q f``), the
+    event search's sampling points (``4 n + 1`` on [-1, 1]) and the Gauss-Legendre table of
+    :func:`_integrals` (row ``k``: the ``max(k, 2)`` nodes and weights, exact for products of
+    two pieces of ``k`` coefficients)."""
     x = -np.cos(np.pi * np.arange(n) / (n - 1))
     to_coef = np.linalg.inv(cheb.chebvander(x, n - 1))
     integ = np.empty((n, n))
@@ -84,15 +134,17 @@ def _basis(n: int):
         unit = np.zeros(n)
         unit[k] = 1.0
         integ[:, k] = cheb.chebval(x, cheb.chebint(unit, lbnd=-1)) / 2
-    gx, gw = np.polynomial.legendre.leggauss(n)
-    return x, to_coef, integ @ to_coef, gx, gw
+    gauss_x, gauss_w = np.zeros((n + 1, max(n, 2))), np.zeros((n + 1, max(n, 2)))
+    for k in range(n + 1):
+        gx, gw = np.polynomial.legendre.leggauss(max(k, 2))
+        gauss_x[k, :len(gx)], gauss_w[k, :len(gw)] = gx, gw
+    return (x, np.ascontiguousarray(to_coef), np.ascontiguousarray(integ @ to_coef),
+            np.linspace(-1.0, 1.0, 4 * n + 1), gauss_x, gauss_w)
 
 
 class Piece(NamedTuple):
-    """A stretch ``[t0, t1)`` of a history: Chebyshev coefficients ``c`` on it.  ``hard``: the
-    history may have a kink or a jump at ``t0`` (an event, a window edge, a breakpoint of a
-    prescribed history, or one of these arriving); a piece split off only to resolve it is
-    not hard, and the other end integrates across it."""
+    """A stretch ``[t0, t1)`` of a prescribed history: Chebyshev coefficients ``c`` on it.
+    ``hard``: the history may have a kink or a jump at ``t0``."""
 
     t0: float
     t1: float
@@ -100,24 +152,9 @@ class Piece(NamedTuple):
     hard: bool = True
 
 
-def piece_values(pc: Piece | None, t) -> np.ndarray:
-    """The piece's values at times ``t`` (0 for no piece)."""
-    t = np.asarray(t, float)
-    if pc is None:
-        return np.zeros_like(t)
-    return cheb.chebval(2.0 * (t - pc.t0) / (pc.t1 - pc.t0) - 1.0, pc.c)
-
-
-def piece_integral(pc: Piece, square: bool = False) -> float:
-    """``int f dt`` (or ``int f^2 dt``) over the piece, exact (Gauss-Legendre)."""
-    _, _, _, gx, gw = _basis(max(len(pc.c), 2))
-    f = cheb.chebval(gx, pc.c)
-    return 0.5 * (pc.t1 - pc.t0) * float(np.dot(gw, f * f if square else f))
-
-
 def history(fun, t0: float, t1: float, nodes: int = 24) -> Piece:
     """A prescribed history on ``[t0, t1)`` from a function of time (interpolated)."""
-    x, to_coef, _, _, _ = _basis(nodes)
+    x, to_coef = _basis(nodes)[:2]
     return Piece(t0, t1, to_coef @ np.asarray(fun(t0 + (t1 - t0) * (x + 1) / 2), float))
 
 
@@ -126,18 +163,568 @@ def rectangular(amplitude: float, duration: float, start: float = 0.0) -> tuple:
     return (Piece(start, start + duration, np.array([float(amplitude)])),)
 
 
+def _piece_rows(pieces, width: int = 0) -> np.ndarray:
+    """Pieces as rows ``[t0, t1, hard, n, c_0 .. c_{n-1}, 0 ...]`` of at least ``width``."""
+    n_max = max([len(pc.c) for pc in pieces] + [1, width - P_C])
+    rows = np.zeros((len(pieces), P_C + n_max))
+    for i, pc in enumerate(pieces):
+        rows[i, :P_C] = pc.t0, pc.t1, float(pc.hard), len(pc.c)
+        rows[i, P_C:P_C + len(pc.c)] = pc.c
+    return rows
+
+
+@njit
+def clenshaw(c, nc, x):
+    """The Chebyshev series ``c[:nc]`` at ``x``: Clenshaw's recurrence, the operations of
+    ``numpy.polynomial.chebyshev.chebval`` in its order."""
+    if nc == 1:
+        c0 = c[0]
+        c1 = 0.0
+    elif nc == 2:
+        c0 = c[0]
+        c1 = c[1]
+    else:
+        x2 = 2.0 * x
+        c0 = c[nc - 2]
+        c1 = c[nc - 1]
+        for i in range(3, nc + 1):
+            tmp = c0
+            c0 = c[nc - i] - c1
+            c1 = tmp + c1 * x2
+    return c0 + c1 * x
+
+
+@njit
+def cheb_row(P, r, x):
+    """Piece row ``r`` of ``P`` at the piece's own ``x`` on [-1, 1]."""
+    return clenshaw(P[r, P_C:], int(P[r, P_NC]), x)
+
+
+@njit
+def _chebder(c, nc, der):
+    """``der[:nc - 1]``: the derivative of the series ``c[:nc]`` (numpy's ``chebder``, in its
+    order; ``c`` is overwritten)."""
+    n = nc - 1
+    for j in range(n, 2, -1):
+        der[j - 1] = (2 * j) * c[j]
+        c[j - 2] += (j * c[j]) / (j - 2)
+    if n > 1:
+        der[1] = 4 * c[2]
+    der[0] = c[1]
+
+
+@njit
 def _collocate(a_mat, forcing, y0, h, q):
     """Node values of ``y`` with ``y' = A y + forcing`` and ``y(0) = y0`` on a piece of length
     ``h``: collocation of ``y = y0 + int_0^s (A y + forcing)`` (M62)."""
     d, n = forcing.shape
-    lhs = np.eye(d * n) - h * np.kron(a_mat, q)
-    rhs = np.repeat(np.asarray(y0, float), n) + h * (forcing @ q.T).ravel()
+    lhs = np.eye(d * n)
+    rhs = np.empty(d * n)
+    for i in range(d):
+        rhs[i * n:(i + 1) * n] = y0[i] + h * (q @ forcing[i])
+        for j in range(d):
+            lhs[i * n:(i + 1) * n, j * n:(j + 1) * n] -= h * (a_mat[i, j] * q)
     return np.linalg.solve(lhs, rhs).reshape(d, n)
 
 
+@njit
 def _scalar_ode(rate, forcing, y0, h, q):
     """``y' = rate y + forcing``, ``y(0) = y0``, node values."""
-    return _collocate(np.array([[rate]]), forcing[None, :], [y0], h, q)[0]
+    n = forcing.shape[0]
+    return _collocate(np.full((1, 1), rate), forcing.reshape(1, n), np.full(1, y0), h, q)[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# The ends: node values of the leaving wave ``out`` and of the end's quantities ``quant`` on
+# one piece, and the event functions to watch (``evg`` node values, ``evk`` kinds; an event is
+# its function falling through 0); each returns the number of event functions
+
+
+@njit
+def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
+    """The top on one piece: ``a`` the wave arriving from below, ``hv`` the prescribed history
+    (node values)."""
+    kind = int(ep[E_KIND])
+    if kind == TOP_FREE or (kind == TOP_MASS and st[S_PHASE] == PH_FREE):
+        v = -2.0 * a / z                                   # free end: f = -g
+        quant[S_N, :] = 0.0
+        quant[S_VEL, :] = v
+        quant[S_W, :] = st[S_W] + h * (q @ v)
+        out[:] = -a
+        if kind == TOP_FREE:
+            return 0
+        quant[S_MASS_V, :] = st[S_MASS_V]
+        quant[S_MASS_X, :] = st[S_MASS_X] + st[S_MASS_V] * s
+        evg[0, :] = quant[S_W] - quant[S_MASS_X]          # gap, rod top below the mass
+        evk[0] = EV_CONTACT
+        return 1
+    if kind != TOP_MASS:
+        if kind == TOP_INCIDENT:
+            out[:] = hv
+        elif kind == TOP_FORCE:
+            out[:] = hv - a
+        else:
+            out[:] = z * hv + a
+        v = (out - a) / z
+        quant[S_N, :] = out + a
+        quant[S_VEL, :] = v
+        quant[S_W, :] = st[S_W] + h * (q @ v)
+        return 0
+    m, kc = ep[E_MASS], ep[E_KC]
+    if math.isinf(kc):
+        # (M63): m V' = -N with N = Z V + 2 g:  V' = -(Z/m) V - (2/m) g
+        big_v = _scalar_ode(-z / m, -2.0 * a / m, st[S_MASS_V], h, q)
+        x = st[S_MASS_X] + h * (q @ big_v)
+        out[:] = z * big_v + a
+        quant[S_N, :] = z * big_v + 2.0 * a
+        quant[S_VEL, :] = big_v
+        quant[S_W, :] = x
+        quant[S_MASS_V, :] = big_v
+        quant[S_MASS_X, :] = x
+        evg[0, :] = quant[S_N]
+        evk[0] = EV_SEPARATION
+        return 1
+    # (M64): N = kc (X - w), m V' = -N, Z w' = N - 2 g
+    a_mat = np.empty((2, 2))
+    a_mat[0, 0], a_mat[0, 1], a_mat[1, 0], a_mat[1, 1] = -kc / z, kc, -1.0 / m, 0.0
+    forcing = np.zeros((2, a.shape[0]))
+    forcing[0, :] = 2.0 * kc / z * a
+    y0 = np.empty(2)
+    y0[0], y0[1] = st[S_N], st[S_MASS_V]
+    y = _collocate(a_mat, forcing, y0, h, q)
+    x = st[S_MASS_X] + h * (q @ y[1])
+    out[:] = y[0] - a
+    quant[S_N, :] = y[0]
+    quant[S_VEL, :] = (y[0] - 2.0 * a) / z
+    quant[S_W, :] = x - y[0] / kc
+    quant[S_MASS_V, :] = y[1]
+    quant[S_MASS_X, :] = x
+    evg[0, :] = y[0]
+    evk[0] = EV_SEPARATION
+    return 1
+
+
+@njit
+def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk):
+    """The foot on one piece; ``d`` the wave arriving from above (node values)."""
+    kind = int(ep[E_KIND])
+    if kind == FOOT_FREE or st[S_PHASE] == PH_FREE:
+        v = 2.0 * d / z                                    # free end: g = -f
+        quant[S_N, :] = 0.0
+        quant[S_VEL, :] = v
+        quant[S_W, :] = st[S_W] + h * (q @ v)
+        out[:] = -d
+        if kind == FOOT_WALL:
+            evg[0, :] = -quant[S_W]
+            evk[0] = EV_CONTACT
+            return 1
+        if kind == FOOT_ROCK:       # the foot reaches the foot of the unloading line
+            evg[0, :] = st[S_SURFACE] + st[S_DR] - quant[S_W]
+            evk[0] = EV_CONTACT
+            return 1
+        return 0
+    if kind == FOOT_WALL:
+        out[:] = d
+        quant[S_N, :] = 2.0 * d
+        quant[S_VEL, :] = 0.0
+        quant[S_W, :] = st[S_W]
+        evg[0, :] = quant[S_N]
+        evk[0] = EV_RELEASE
+        return 1
+    if kind == FOOT_SPRING:
+        k = ep[E_STIFFNESS]
+        n = _scalar_ode(-k / z, 2.0 * k / z * d, st[S_N], h, q)       # (M65)
+        out[:] = n - d
+        quant[S_N, :] = n
+        quant[S_VEL, :] = (2.0 * d - n) / z
+        quant[S_W, :] = n / k
+        return 0
+    k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
+    if st[S_PHASE] == PH_K1:    # crushing, on the virgin curve (M50)
+        n = _scalar_ode(-k1 / z, 2.0 * k1 / z * d, st[S_N], h, q)
+        quant[S_W, :] = st[S_SURFACE] + (f_c / k2 - f_c / k1 + n / k1)
+        evg[0, :] = 2.0 * d - n                            # Z d', the turning point
+        evk[0] = EV_UNLOAD
+        n_ev = 1
+    else:                       # elastic, on the line k2 (d - d_r)
+        n = _scalar_ode(-k2 / z, 2.0 * k2 / z * d, st[S_N], h, q)
+        quant[S_W, :] = st[S_SURFACE] + (st[S_DR] + n / k2)
+        n_hit = envelope_force(max(st[S_DMAX], f_c / k2), k1, k2, f_c)
+        evg[0, :] = n
+        evk[0] = EV_RELEASE
+        evg[1, :] = n_hit - n
+        evk[1] = EV_CRUSH
+        n_ev = 2
+    out[:] = n - d
+    quant[S_N, :] = n
+    quant[S_VEL, :] = (2.0 * d - n) / z
+    return n_ev
+
+
+@njit
+def _top_event(ep, st, kind):
+    """The top's state after ``separation`` or ``contact``."""
+    st[S_PHASE] = PH_FREE if kind == EV_SEPARATION else PH_CONTACT
+    st[S_N] = 0.0
+    if math.isinf(ep[E_KC]):
+        st[S_MASS_X] = st[S_W]                             # in direct contact: one body
+
+
+@njit
+def _foot_event(ep, st, kind):
+    """The foot's state after an event (the rock law's branches, (M50)-(M51))."""
+    if int(ep[E_KIND]) == FOOT_WALL:
+        st[S_PHASE] = PH_FREE if kind == EV_RELEASE else PH_CONTACT
+        st[S_N] = 0.0
+        return
+    k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
+    if kind == EV_CONTACT:
+        st[S_N] = 0.0
+        st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
+    elif kind == EV_CRUSH:
+        st[S_PHASE] = PH_K1
+        st[S_N] = envelope_force(max(st[S_DMAX], f_c / k2), k1, k2, f_c)
+    elif kind == EV_UNLOAD:
+        st[S_PHASE] = PH_K2
+        st[S_DMAX] = st[S_W] - st[S_SURFACE]
+        st[S_DR] = permanent_penetration(st[S_DMAX], k1, k2, f_c)
+    elif kind == EV_RELEASE:
+        st[S_PHASE] = PH_FREE
+        st[S_N] = 0.0
+        if ep[E_REMOVAL] != 0.0:    # the crushed depth is cleared; the next blow meets virgin rock
+            st[S_COMMITTED] += episode_dissipation(st[S_DMAX], k1, k2, f_c)
+            st[S_ADVANCE] += st[S_DR]
+            st[S_SURFACE] += st[S_DR]
+            st[S_DMAX] = 0.0
+            st[S_DR] = 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Events
+
+
+@njit
+def _first_root(ec, r, h, tiny, xs):
+    """First local time in ``(0, h]`` where the interpolant (row ``r`` of ``ec``) falls below
+    ``-tiny`` (its value at 0 being >= -tiny), at its crossing of 0; -1 if it does not.
+    Sampled at the points ``xs``, then Brent's method (:func:`motion.brent_step`) on the
+    first sign change: a dip below 0 between two samples is missed (not certified)."""
+    prev = cheb_row(ec, r, xs[0])
+    for i in range(1, xs.shape[0]):
+        val = cheb_row(ec, r, xs[i])
+        if val < -tiny:
+            if prev <= 0.0:
+                return 0.5 * h * (xs[i - 1] + 1.0)
+            brent = np.empty(BRENT_SIZE)
+            brent_start(brent, xs[i - 1], xs[i], prev, val, BRENT_TOL, BRENT_TOL)
+            for _ in range(100):
+                if brent_step(brent):
+                    break
+                brent[BR_FCUR] = cheb_row(ec, r, brent[BR_XCUR])
+            return 0.5 * h * (brent[BR_XCUR] + 1.0)
+        prev = val
+    return -1.0
+
+
+@njit
+def _starts_outside(ec, r, tiny, c, der):
+    """The event fires at the start of the piece: the first of ``g(0)``, ``g'(0) h``,
+    ``g''(0) h^2 / 2``, ... that is not negligible is negative (at a separation the gap and
+    its rate both start at 0: the sign is the curvature's).  Negligible: below ``tiny`` for the
+    value, and ``(4 n^2)^j`` times that for the j-th derivative, the growth of rounding when an
+    interpolant of n coefficients is differentiated.  ``c``, ``der``: work arrays."""
+    nc = int(ec[r, P_NC])
+    c[:nc] = ec[r, P_C:P_C + nc]
+    grow = 4.0 * nc ** 2
+    for j in range(4):
+        # the Taylor term g^(j)(0) h^j / j! in s = h (x + 1) / 2 is c^(j)(-1) 2^j / j! in x
+        val = clenshaw(c, nc, -1.0) * 2.0 ** j / FACTORIALS[j]
+        if val < -tiny * grow ** j:
+            return True
+        if val > tiny * grow ** j:
+            return False
+        if nc > 1:
+            _chebder(c, nc, der)
+            nc -= 1
+            c[:nc] = der[:nc]
+        else:
+            c[0] = 0.0
+    return False
+
+
+# ---------------------------------------------------------------------------------------------
+# One end over one window
+
+
+@njit
+def _room(a, n):
+    """``a``, or a copy with more rows when row ``n`` does not fit."""
+    if n < a.shape[0]:
+        return a
+    b = np.zeros((2 * a.shape[0] + 8, a.shape[1]))
+    b[:n] = a[:n]
+    return b
+
+
+@njit
+def _within(pieces, n_rows, b0, b1, idx):
+    """``idx[:m]``: the rows overlapping ``[b0, b1)``; returns ``m``."""
+    m = 0
+    for i in range(n_rows):
+        if pieces[i, P_T1] > b0 and pieces[i, P_T0] < b1:
+            idx[m] = i
+            m += 1
+    return m
+
+
+@njit
+def _values(pieces, idx, m, t, out):
+    """``out``: the history at the nodes ``t`` of a piece (one smooth stretch, possibly over
+    several soft pieces ``idx[:m]``; 0 where none).  Each node takes the piece that holds it
+    once moved a hair towards the piece's middle: the end nodes sit on breakpoints, where the
+    history may jump, and must see the side they belong to."""
+    n = t.shape[0]
+    if n == 0:
+        return
+    mid = 0.5 * (t[0] + t[n - 1])
+    for j in range(n):
+        out[j] = 0.0
+        pick = t[j] + 1e-9 * (mid - t[j])
+        k = m - 1
+        while k >= 0 and pieces[idx[k], P_T0] > pick:
+            k -= 1
+        if k >= 0:
+            i = idx[k]
+            if pick < pieces[i, P_T1]:
+                out[j] = cheb_row(pieces, i, 2.0 * (t[j] - pieces[i, P_T0])
+                                  / (pieces[i, P_T1] - pieces[i, P_T0]) - 1.0)
+
+
+@njit
+def _breaks(t0, t1, arriving, n_arr, hist, n_hist):
+    """``t0``, the hard breakpoints of the arriving pieces and of the history inside the
+    window, ``t1``; breakpoints closer than 1e-12 of the window are one (an arrival is a sent
+    time plus ``tau``, a window edge a multiple of it: the two differ by rounding)."""
+    inner = np.empty(n_arr + 2 * n_hist)
+    m = 0
+    for i in range(n_arr):
+        b = arriving[i, P_T0]
+        if arriving[i, P_HARD] != 0.0 and t0 < b < t1:
+            inner[m] = b
+            m += 1
+    for i in range(n_hist):
+        for b in (hist[i, P_T0], hist[i, P_T1]):
+            if t0 < b < t1:
+                inner[m] = b
+                m += 1
+    inner = np.sort(inner[:m])
+    out = np.empty(m + 2)
+    out[0] = t0
+    k = 1
+    for i in range(m + 1):
+        b = inner[i] if i < m else t1
+        if b - out[k - 1] > 1e-12 * (t1 - t0):
+            out[k] = b
+            k += 1
+    out[k - 1] = t1
+    return out[:k]
+
+
+@njit
+def _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q, a, hv, out, quant,
+           evg, evk):
+    """The end's phase on the piece ``[t, t + h)``: its node values (see :func:`_top_phase`)."""
+    tn = t + h * (x + 1.0) / 2.0
+    _values(arriving, ia, na, tn, a)
+    if where == WHERE_TOP:
+        _values(hist, ih, nh, tn, hv)
+        return _top_phase(ep, z, st, a, hv, tn - t, h, q, out, quant, evg, evk)
+    return _foot_phase(ep, z, st, a, h, q, out, quant, evg, evk)
+
+
+@njit
+def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, to_coef, q,
+                xs):
+    """One end over the window ``[t0, t1)``.
+
+    Parameters
+    ----------
+    where : int
+        ``WHERE_TOP`` or ``WHERE_FOOT``.
+    ep : ndarray
+        The end's parameters (``E_*`` slots); ``z`` the rod's impedance.
+    st : ndarray
+        The end's state at ``t0`` (``S_*`` slots), advanced in place to ``t1``.
+    arriving, hist : ndarray
+        Piece rows (``P_*``) of the wave arriving at the end and of its prescribed history;
+        ``n_arr``, ``n_hist`` their numbers.
+    t0, t1 : float
+        The window.
+    cx : ndarray
+        The run's limits and counters (``C_*`` slots; the counters are updated).
+    x, to_coef, q, xs : ndarray
+        The Lobatto points, values -> coefficients, the integration matrix, the event search's
+        sampling points (:func:`_basis`).
+
+    Returns
+    -------
+    ok : bool
+        False when events chatter (more than 8 at one instant).
+    sent, n_sent : ndarray, int
+        Piece rows of the wave the end sends.
+    quantities, n_q : ndarray, int
+        Quantity rows (``[t0, t1]`` and ``NQ`` blocks of coefficients).
+    events, n_ev : ndarray, int
+        Event rows (``V_*``).
+    """
+    nodes = x.shape[0]
+    nq_end = NQ if (where == WHERE_TOP and int(ep[E_KIND]) == TOP_MASS) else 3
+    sent = np.zeros((16, P_C + nodes))
+    quants = np.zeros((16, 2 + NQ * nodes))
+    events = np.zeros((4, 4))
+    n_sent, n_q, n_ev = 0, 0, 0
+    a, hv, out = np.empty(nodes), np.empty(nodes), np.empty(nodes)
+    quant = np.zeros((NQ, nodes))
+    evg = np.zeros((2, nodes))
+    evk = np.zeros(2, np.int64)
+    ec = np.zeros((2, P_C + nodes))
+    work, der = np.empty(nodes), np.empty(nodes)
+    ia = np.empty(max(n_arr, 1), np.int64)
+    ih = np.empty(max(n_hist, 1), np.int64)
+    br = _breaks(t0, t1, arriving, n_arr, hist, n_hist)
+    for bi in range(br.shape[0] - 1):
+        b0, b1 = br[bi], br[bi + 1]
+        na = _within(arriving, n_arr, b0, b1, ia)
+        nh = _within(hist, n_hist, b0, b1, ih)
+        t, same_instant, hard = b0, 0, True
+        while t < b1 - 1e-15 * (t1 - t0):
+            h = min(b1 - t, cx[C_HMAX])
+            while True:     # halve the piece until its interpolants are resolved (M62)
+                n_evf = _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
+                               a, hv, out, quant, evg, evk)
+                tail = max(np.abs((to_coef @ out)[-2:]).max(),
+                           np.abs((to_coef @ quant[S_N])[-2:]).max())
+                if tail <= cx[C_RESOLVE] or h < 1e-6 * cx[C_TAU]:
+                    if tail > cx[C_RESOLVE]:
+                        cx[C_UNRESOLVED] += 1.0
+                    break
+                h *= 0.5
+                cx[C_HALVINGS] += 1.0
+            fired, fired_at = -1, 0.0
+            for e in range(n_evf):
+                ec[e, P_NC] = nodes
+                ec[e, P_C:] = to_coef @ evg[e]
+            for e in range(n_evf):
+                tiny = cx[C_TINY_W] if evk[e] == EV_CONTACT else cx[C_TINY_F]
+                if _starts_outside(ec, e, tiny, work, der):
+                    fired = e
+                    break
+            if fired < 0:
+                for e in range(n_evf):
+                    tiny = cx[C_TINY_W] if evk[e] == EV_CONTACT else cx[C_TINY_F]
+                    r = _first_root(ec, e, h, tiny, xs)
+                    if r >= 0.0 and (fired < 0 or r < fired_at):
+                        fired, fired_at = e, r
+            kind = evk[fired] if fired >= 0 else -1
+            if fired >= 0 and 0.0 < fired_at < h:
+                h = fired_at        # the same phase again, on the piece up to the event
+                _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
+                       a, hv, out, quant, evg, evk)
+            if fired >= 0 and fired_at == 0.0:
+                same_instant += 1
+                if same_instant > 8:
+                    return False, sent, n_sent, quants, n_q, events, n_ev
+                events = _room(events, n_ev)
+                events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
+                events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, quant[S_N, 0]
+                n_ev += 1
+                if where == WHERE_TOP:
+                    _top_event(ep, st, kind)
+                else:
+                    _foot_event(ep, st, kind)
+                hard = True
+                continue
+            same_instant = 0
+            c_out = to_coef @ out
+            n_keep = 1
+            for i in range(nodes - 1, -1, -1):
+                if abs(c_out[i]) >= cx[C_FLOOR]:
+                    n_keep = i + 1
+                    break
+            cx[C_TRUNCATED] += np.abs(c_out[n_keep:]).sum()
+            cx[C_TAIL] = max(cx[C_TAIL], np.abs(c_out[-3:]).max())
+            cx[C_MAX_TERMS] = max(cx[C_MAX_TERMS], float(n_keep))
+            sent = _room(sent, n_sent)
+            sent[n_sent, P_T0], sent[n_sent, P_T1] = t, t + h
+            sent[n_sent, P_HARD], sent[n_sent, P_NC] = 1.0 if hard else 0.0, n_keep
+            sent[n_sent, P_C:P_C + n_keep] = c_out[:n_keep]
+            n_sent += 1
+            quants = _room(quants, n_q)
+            quants[n_q, 0], quants[n_q, 1] = t, t + h
+            for k in range(nq_end):
+                quants[n_q, 2 + k * nodes:2 + (k + 1) * nodes] = to_coef @ quant[k]
+            n_q += 1
+            hard = fired >= 0
+            for k in range(nq_end):
+                st[k] = quant[k, nodes - 1]
+            t += h
+            if fired >= 0:
+                events = _room(events, n_ev)
+                events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
+                events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
+                n_ev += 1
+                if where == WHERE_TOP:
+                    _top_event(ep, st, kind)
+                else:
+                    _foot_event(ep, st, kind)
+    return True, sent, n_sent, quants, n_q, events, n_ev
+
+
+@njit
+def _integrals(pieces, n_rows, gauss_x, gauss_w):
+    """``(sum of int f dt, sum of int f^2 dt)`` over piece rows, exact (Gauss-Legendre)."""
+    s1, s2 = 0.0, 0.0
+    for i in range(n_rows):
+        nc = int(pieces[i, P_NC])
+        a1, a2 = 0.0, 0.0
+        for k in range(max(nc, 2)):
+            f = cheb_row(pieces, i, gauss_x[nc, k])
+            a1 += gauss_w[nc, k] * f
+            a2 += gauss_w[nc, k] * (f * f)
+        half = 0.5 * (pieces[i, P_T1] - pieces[i, P_T0])
+        s1 += half * a1
+        s2 += half * a2
+    return s1, s2
+
+
+@njit
+def _evaluate(rows, n_rows, col, nodes, t, out):
+    """``out``: the coefficient block at column ``col`` of quantity rows at the times ``t``,
+    each from the last row starting at or before it (its end included); NaN outside."""
+    for j in range(t.shape[0]):
+        out[j] = np.nan
+        lo, hi = 0, n_rows
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if rows[mid, 0] <= t[j]:
+                lo = mid + 1
+            else:
+                hi = mid
+        i = lo - 1
+        if i >= 0 and t[j] <= rows[i, 1]:
+            out[j] = clenshaw(rows[i, col:], nodes,
+                              2.0 * (t[j] - rows[i, 0]) / (rows[i, 1] - rows[i, 0]) - 1.0)
+
+
+def _kernel(fn, name: str):
+    """``fn`` compiled (``"numba"``; ``"auto"`` when numba can be imported) or its uncompiled
+    twin (``"python"``)."""
+    if name not in ("auto", "python", "numba"):
+        raise ValueError(f"kernel must be 'auto', 'python' or 'numba', got {name!r}")
+    if name == "numba" and not compiling():
+        raise ValueError("kernel='numba' needs numba, which cannot be imported or is disabled "
+                         "(NUMBA_DISABLE_JIT); install numba, or use kernel='python' or 'auto'")
+    return python_twin(fn) if name == "python" else fn
 
 
 # ---------------------------------------------------------------------------------------------
@@ -208,7 +795,9 @@ class RodParams:
     """One run: the rod, its ends, the rod's initial velocity (uniform, stress-free; m/s down),
     the duration (s), the Chebyshev ``nodes`` per piece, the coefficient floor ``tol`` and the
     resolution ``resolve`` (a piece is halved until its last two coefficients are below it;
-    both relative to the run's force scale) and dense sampling (``sample_dt`` s, 0: none)."""
+    both relative to the run's force scale), dense sampling (``sample_dt`` s, 0: none) and the
+    ``kernel``: ``"numba"`` compiled (needs numba), ``"python"`` the very same functions
+    uncompiled, ``"auto"`` compiled when numba can be imported."""
 
     rod: Rod
     top: Top = field(default_factory=Top)
@@ -220,6 +809,7 @@ class RodParams:
     resolve: float = 1e-12
     sample_dt: float = 0.0
     max_pieces: int = 2_000_000
+    kernel: str = "auto"
 
 
 @dataclass
@@ -241,8 +831,8 @@ class RodResult:
     event_value: np.ndarray
     t_win: np.ndarray
     ledger: dict
-    top_pieces: list
-    foot_pieces: list
+    top_pieces: EndPieces
+    foot_pieces: EndPieces
     samples: dict
     counters: dict
 
@@ -268,295 +858,6 @@ class RodResult:
         }
 
 
-# ---------------------------------------------------------------------------------------------
-# The ends: node values of the leaving wave and of the end's quantities on one piece, and the
-# event functions to watch (an event is its function falling through 0)
-
-
-class _Phase(NamedTuple):
-    out: np.ndarray      # the wave leaving the end
-    q: dict              # N (force), v (velocity), w (displacement); V, X at a mass top
-    events: list         # (name, node values of g), g > 0 inside the phase
-
-
-def _top_phase(top: Top, z: float, st: dict, a, hv, s, h, q) -> _Phase:
-    """The top on one piece: ``a`` the wave arriving from below, ``hv`` the prescribed history
-    (node values)."""
-    if top.kind == "free" or (top.kind == "mass" and st["phase"] == "free"):
-        v = -2.0 * a / z                                   # free end: f = -g
-        w = st["w"] + h * (q @ v)
-        quant = {"N": np.zeros_like(a), "v": v, "w": w}
-        if top.kind == "free":
-            return _Phase(-a, quant, [])
-        quant["V"] = np.full_like(a, st["V"])
-        quant["X"] = st["X"] + st["V"] * s
-        return _Phase(-a, quant, [("contact", w - quant["X"])])   # gap, rod top below the mass
-    if top.kind != "mass":
-        out = {"incident": hv, "force": hv - a, "velocity": z * hv + a}[top.kind]
-        v = (out - a) / z
-        return _Phase(out, {"N": out + a, "v": v, "w": st["w"] + h * (q @ v)}, [])
-    m, kc = top.mass, top.contact_stiffness
-    if math.isinf(kc):
-        # (M63): m V' = -N with N = Z V + 2 g:  V' = -(Z/m) V - (2/m) g
-        big_v = _scalar_ode(-z / m, -2.0 * a / m, st["V"], h, q)
-        n = z * big_v + 2.0 * a
-        x = st["X"] + h * (q @ big_v)
-        return _Phase(z * big_v + a, {"N": n, "v": big_v, "w": x, "V": big_v, "X": x},
-                      [("separation", n)])
-    # (M64): N = kc (X - w), m V' = -N, Z w' = N - 2 g
-    y = _collocate(np.array([[-kc / z, kc], [-1.0 / m, 0.0]]),
-                   np.vstack([2.0 * kc / z * a, np.zeros_like(a)]), [st["N"], st["V"]], h, q)
-    n, big_v = y
-    x = st["X"] + h * (q @ big_v)
-    return _Phase(n - a, {"N": n, "v": (n - 2.0 * a) / z, "w": x - n / kc, "V": big_v, "X": x},
-                  [("separation", n)])
-
-
-def _foot_phase(foot: Foot, z: float, st: dict, d, h, q) -> _Phase:
-    """The foot on one piece; ``d`` the wave arriving from above (node values)."""
-    if foot.kind == "free" or st["phase"] == "free":
-        v = 2.0 * d / z                                    # free end: g = -f
-        w = st["w"] + h * (q @ v)
-        events = []
-        if foot.kind == "wall":
-            events = [("contact", -w)]
-        elif foot.kind == "rock":   # the foot reaches the foot of the unloading line
-            events = [("contact", st["surface"] + st["d_r"] - w)]
-        return _Phase(-d, {"N": np.zeros_like(d), "v": v, "w": w}, events)
-    if foot.kind == "wall":
-        n = 2.0 * d
-        return _Phase(d, {"N": n, "v": np.zeros_like(d), "w": np.full_like(d, st["w"])},
-                      [("release", n)])
-    if foot.kind == "spring":
-        k = foot.stiffness
-        n = _scalar_ode(-k / z, 2.0 * k / z * d, st["N"], h, q)       # (M65)
-        return _Phase(n - d, {"N": n, "v": (2.0 * d - n) / z, "w": n / k}, [])
-    k1, k2, f_c = foot.k1, foot.k2, foot.threshold
-    if st["phase"] == "k1":     # crushing, on the virgin curve (M50)
-        n = _scalar_ode(-k1 / z, 2.0 * k1 / z * d, st["N"], h, q)
-        pen = f_c / k2 - f_c / k1 + n / k1
-        events = [("unload", 2.0 * d - n)]                 # Z d', the turning point
-    else:                       # elastic, on the line k2 (d - d_r)
-        n = _scalar_ode(-k2 / z, 2.0 * k2 / z * d, st["N"], h, q)
-        pen = st["d_r"] + n / k2
-        n_hit = envelope_force(max(st["d_max"], f_c / k2), k1, k2, f_c)
-        events = [("release", n), ("crush", n_hit - n)]
-    return _Phase(n - d, {"N": n, "v": (2.0 * d - n) / z, "w": st["surface"] + pen}, events)
-
-
-# ---------------------------------------------------------------------------------------------
-# Events
-
-
-def _first_root(c: np.ndarray, h: float, tiny: float):
-    """First local time in ``(0, h]`` where the interpolant ``c`` falls below ``-tiny`` (its
-    value at 0 being >= -tiny), at its crossing of 0; None if it does not.  Sampled at
-    ``4 nodes`` points, then Brent's method on the first sign change: a dip below 0 between two
-    samples is missed (not certified)."""
-    x = np.linspace(-1.0, 1.0, 4 * len(c) + 1)
-    val = cheb.chebval(x, c)
-    out = np.nonzero(val[1:] < -tiny)[0]
-    if not len(out):
-        return None
-    i = out[0] + 1
-    if val[i - 1] <= 0.0:
-        return 0.5 * h * (x[i - 1] + 1.0)
-    root = brentq(lambda u: cheb.chebval(u, c), x[i - 1], x[i], xtol=1e-15, rtol=1e-15)
-    return 0.5 * h * (root + 1.0)
-
-
-def _starts_outside(c: np.ndarray, tiny: float) -> bool:
-    """The event fires at the start of the piece: the first of ``g(0)``, ``g'(0) h``,
-    ``g''(0) h^2 / 2``, ... that is not negligible is negative (at a separation the gap and
-    its rate both start at 0: the sign is the curvature's).  Negligible: below ``tiny`` for the
-    value, and ``(4 n^2)^j`` times that for the j-th derivative, the growth of rounding when an
-    interpolant of n coefficients is differentiated."""
-    grow = 4.0 * len(c) ** 2
-    for j in range(4):
-        # the Taylor term g^(j)(0) h^j / j! in s = h (x + 1) / 2 is c^(j)(-1) 2^j / j! in x
-        val = cheb.chebval(-1.0, c) * 2.0 ** j / math.factorial(j)
-        if val < -tiny * grow ** j:
-            return True
-        if val > tiny * grow ** j:
-            return False
-        c = cheb.chebder(c) if len(c) > 1 else np.zeros(1)
-    return False
-
-
-def _top_event(top: Top, st: dict, name: str, q: dict) -> dict:
-    """The top's state after ``separation`` or ``contact``, from its quantities there."""
-    st = dict(st, phase="free" if name == "separation" else "contact", N=0.0)
-    if math.isinf(top.contact_stiffness):
-        st["X"] = st["w"]                                  # in direct contact: one body
-    return st
-
-
-def _foot_event(foot: Foot, st: dict, name: str, q: dict) -> dict:
-    """The foot's state after an event (the rock law's branches, (M50)-(M51))."""
-    st = dict(st)
-    if foot.kind == "wall":
-        return dict(st, phase="free" if name == "release" else "contact", N=0.0)
-    k1, k2, f_c = foot.k1, foot.k2, foot.threshold
-    if name == "contact":
-        st["N"] = 0.0
-        st["phase"] = "k1" if max(st["d_max"], f_c / k2) <= st["d_r"] else "k2"
-    elif name == "crush":
-        st["phase"] = "k1"
-        st["N"] = envelope_force(max(st["d_max"], f_c / k2), k1, k2, f_c)
-    elif name == "unload":
-        st["phase"] = "k2"
-        st["d_max"] = st["w"] - st["surface"]
-        st["d_r"] = permanent_penetration(st["d_max"], k1, k2, f_c)
-    elif name == "release":
-        st["phase"] = "free"
-        st["N"] = 0.0
-        if foot.removal:        # the crushed depth is cleared; the next blow meets virgin rock
-            st["committed"] += episode_dissipation(st["d_max"], k1, k2, f_c)
-            st["advance"] += st["d_r"]
-            st["surface"] += st["d_r"]
-            st["d_max"] = 0.0
-            st["d_r"] = 0.0
-    return st
-
-
-def _dissipation(foot: Foot, st: dict) -> float:
-    """The rock's dissipation so far (J, (M51)), the current episode to its last turning point."""
-    if foot.kind != "rock":
-        return 0.0
-    return st["committed"] + episode_dissipation(st["d_max"], foot.k1, foot.k2, foot.threshold)
-
-
-def _foot_elastic_energy(foot: Foot, st: dict) -> float:
-    """Elastic energy held by the foot's spring (J); in the rock, the unloading line's."""
-    if foot.kind == "spring":
-        return st["N"] ** 2 / (2 * foot.stiffness)
-    if foot.kind == "rock" and st["phase"] != "free":
-        return st["N"] ** 2 / (2 * foot.k2)
-    return 0.0
-
-
-# ---------------------------------------------------------------------------------------------
-# The driver
-
-
-def _values(pieces, t: np.ndarray) -> np.ndarray:
-    """The history at the nodes ``t`` of a piece (one smooth stretch, possibly over several
-    soft pieces).  Each node takes the piece that holds it once moved a hair towards the
-    piece's middle: the end nodes sit on breakpoints, where the history may jump, and must
-    see the side they belong to."""
-    if not len(t):
-        return np.zeros_like(t)
-    pick = t + 1e-9 * (0.5 * (t[0] + t[-1]) - t)
-    return _by_piece(pieces, t, pick, False, 0.0, piece_values)
-
-
-def _by_piece(pieces, t, pick, closed: bool, fill: float, value) -> np.ndarray:
-    """``value(piece, times)`` at the times ``t``, each from the piece whose span holds its
-    ``pick`` time (the span's end included if ``closed``); ``fill`` where none does (or where
-    ``value`` gives None)."""
-    out = np.full(t.shape, fill)
-    if not pieces:
-        return out
-    starts = np.array([pc.t0 for pc in pieces])
-    idx = np.searchsorted(starts, pick, side="right") - 1
-    for i in np.unique(idx):
-        if i < 0:
-            continue
-        pc = pieces[i]
-        sel = (idx == i) & ((pick <= pc.t1) if closed else (pick < pc.t1))
-        if sel.any():
-            v = value(pc, t[sel])
-            if v is not None:
-                out[sel] = v
-    return out
-
-
-def _breaks(t0, t1, arriving, hist):
-    """``t0``, the hard breakpoints of ``pieces`` inside the window, ``t1``; breakpoints closer
-    than 1e-12 of the window are one (an arrival is a sent time plus ``tau``, a window edge a
-    multiple of it: the two differ by rounding)."""
-    inner = sorted([pc.t0 for pc in arriving if pc.hard and t0 < pc.t0 < t1]
-                   + [b for pc in hist for b in (pc.t0, pc.t1) if t0 < b < t1])
-    out = [t0]
-    for b in inner + [t1]:
-        if b - out[-1] > 1e-12 * (t1 - t0):
-            out.append(b)
-    out[-1] = t1
-    return out
-
-
-def _within(pieces, b0, b1):
-    """The pieces overlapping ``[b0, b1)``."""
-    return [pc for pc in pieces if pc.t1 > b0 and pc.t0 < b1]
-
-
-def _advance_end(where, end, z, st, arriving, hist, t0, t1, ctx, events):
-    """One end over the window ``[t0, t1)``: the pieces it sends, its state at ``t1`` and the
-    pieces of its quantities; None when events chatter."""
-    x, to_coef, q, _, _ = ctx["basis"]
-    sent, quantities = [], []
-    for b0, b1 in zip(*(lambda b: (b[:-1], b[1:]))(_breaks(t0, t1, arriving, hist))):
-        pa = _within(arriving, b0, b1)
-        ph = _within(hist, b0, b1)
-        t, same_instant, hard = b0, 0, True
-        while t < b1 - 1e-15 * (t1 - t0):
-            h = min(b1 - t, ctx["h_max"])
-            while True:     # halve the piece until its interpolants are resolved (M62)
-                tn = t + h * (x + 1.0) / 2.0
-                a = _values(pa, tn)
-                phase = (_top_phase(end, z, st, a, _values(ph, tn), tn - t, h, q)
-                         if where == "top" else _foot_phase(end, z, st, a, h, q))
-                tail = max(float(np.abs((to_coef @ v)[-2:]).max())
-                           for v in (phase.out, phase.q["N"]))
-                if tail <= ctx["resolve"] or h < 1e-6 * ctx["tau"]:
-                    ctx["unresolved"] += tail > ctx["resolve"]
-                    break
-                h *= 0.5
-                ctx["halvings"] += 1
-            fired = None
-            coefs = [(name, to_coef @ g) for name, g in phase.events]
-            for name, c in coefs:
-                if _starts_outside(c, ctx["tiny"][name]):
-                    fired = (name, 0.0)
-                    break
-            if fired is None:
-                for name, c in coefs:
-                    r = _first_root(c, h, ctx["tiny"][name])
-                    if r is not None and (fired is None or r < fired[1]):
-                        fired = (name, r)
-            if fired is not None and fired[1] > 0.0 and fired[1] < h:
-                h = fired[1]        # the same phase again, on the piece up to the event
-                tn = t + h * (x + 1.0) / 2.0
-                a = _values(pa, tn)
-                phase = (_top_phase(end, z, st, a, _values(ph, tn), tn - t, h, q)
-                         if where == "top" else _foot_phase(end, z, st, a, h, q))
-            if fired is not None and fired[1] == 0.0:
-                same_instant += 1
-                if same_instant > 8:
-                    return None
-                events.append((t, where, fired[0], float(phase.q["N"][0])))
-                st = _top_event(end, st, fired[0], phase.q) if where == "top" else \
-                    _foot_event(end, st, fired[0], phase.q)
-                hard = True
-                continue
-            same_instant = 0
-            c_out = to_coef @ phase.out
-            keep = np.nonzero(np.abs(c_out) >= ctx["floor"])[0]
-            n_keep = keep[-1] + 1 if len(keep) else 1
-            ctx["truncated"] += float(np.abs(c_out[n_keep:]).sum())
-            ctx["tail"] = max(ctx["tail"], float(np.abs(c_out[-3:]).max()))
-            ctx["max_terms"] = max(ctx["max_terms"], n_keep)
-            sent.append(Piece(t, t + h, c_out[:n_keep], hard))
-            quantities.append(Piece(t, t + h, {k: to_coef @ v for k, v in phase.q.items()}))
-            hard = fired is not None
-            st = dict(st, **{k: float(v[-1]) for k, v in phase.q.items()})
-            t += h
-            if fired is not None:
-                events.append((t, where, fired[0], st["N"]))
-                st = _top_event(end, st, fired[0], phase.q) if where == "top" else \
-                    _foot_event(end, st, fired[0], phase.q)
-    return sent, st, quantities
-
 
 def _rates(top: Top, foot: Foot, z: float) -> list:
     """The ends' rates (1/s): the largest sets the longest piece."""
@@ -572,8 +873,73 @@ def _rates(top: Top, foot: Foot, z: float) -> list:
     return rates
 
 
+
+# ---------------------------------------------------------------------------------------------
+# The driver
+
+
+@dataclass(frozen=True)
+class EndPieces:
+    """The quantities of one end over a run, piece by piece: row ``i`` of ``rows`` is
+    ``[t0, t1, coefficients of each quantity]`` (``nodes`` Chebyshev coefficients per
+    quantity, in :data:`QUANTITIES` order); ``names`` the quantities the end has."""
+
+    rows: np.ndarray
+    names: tuple
+    nodes: int
+    kernel: str = "auto"
+
+    def __len__(self) -> int:
+        return int(self.rows.shape[0])
+
+
+def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
+    """The ``E_*`` slots of an end."""
+    ep = np.zeros(E_SIZE)
+    if top is not None:
+        if top.kind not in TOP_KINDS:
+            raise ValueError(f"unknown top kind {top.kind!r}")
+        ep[E_KIND], ep[E_MASS], ep[E_KC] = TOP_KINDS.index(top.kind), top.mass, \
+            top.contact_stiffness
+    else:
+        if foot.kind not in FOOT_KINDS:
+            raise ValueError(f"unknown foot kind {foot.kind!r}")
+        ep[E_KIND], ep[E_STIFFNESS] = FOOT_KINDS.index(foot.kind), foot.stiffness
+        ep[E_K1], ep[E_K2], ep[E_FC] = foot.k1, foot.k2, foot.threshold
+        ep[E_REMOVAL] = float(foot.removal)
+    return ep
+
+
+def _dissipation(foot: Foot, st: np.ndarray) -> float:
+    """The rock's dissipation so far (J, (M51)), the current episode to its last turning point."""
+    if foot.kind != "rock":
+        return 0.0
+    return st[S_COMMITTED] + episode_dissipation(st[S_DMAX], foot.k1, foot.k2, foot.threshold)
+
+
+def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
+    """Elastic energy held by the foot's spring (J); in the rock, the unloading line's."""
+    if foot.kind == "spring":
+        return st[S_N] ** 2 / (2 * foot.stiffness)
+    if foot.kind == "rock" and st[S_PHASE] != PH_FREE:
+        return st[S_N] ** 2 / (2 * foot.k2)
+    return 0.0
+
+
+def _shifted(rows: np.ndarray, tau: float) -> np.ndarray:
+    """Piece rows ``tau`` later: what one end sent, arriving at the other."""
+    out = rows.copy()
+    out[:, P_T0] += tau
+    out[:, P_T1] += tau
+    return out
+
+
 def solve(p: RodParams) -> RodResult:
     """Waves in the rod between its two ends (docs/model.md 5.7).
+
+    The per-piece work (:func:`advance_end`, the ledger's integrals, :func:`evaluate`) is
+    compiled with numba when it is installed (:mod:`ultradrill_cli.jit`); ``p.kernel =
+    "python"`` runs the same functions uncompiled.
 
     Parameters
     ----------
@@ -587,27 +953,29 @@ def solve(p: RodParams) -> RodResult:
         time, the pieces of both ends (:func:`evaluate`), dense samples when
         ``p.sample_dt > 0``."""
     rod, top, foot = p.rod, p.top, p.foot
+    advance = _kernel(advance_end, p.kernel)
+    integrals = _kernel(_integrals, p.kernel)
     z, tau = rod.impedance, rod.transit_time
     hist_peak = max([float(np.abs(pc.c).sum()) for pc in top.history] + [0.0])
     scale = max(z * abs(top.velocity) if top.kind == "mass" else 0.0, z * abs(p.rod_velocity),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
-    tiny_f, tiny_w = 1e-13 * scale, 1e-13 * scale * tau / z
     rate_max = max(_rates(top, foot, z))
-    ctx = {"basis": _basis(p.nodes),
-           "h_max": RATE_TIMES_PIECE / rate_max if rate_max > 0 else tau,
-           "floor": p.tol * scale, "resolve": p.resolve * scale, "tau": tau, "halvings": 0,
-           "unresolved": 0, "truncated": 0.0, "tail": 0.0, "max_terms": 0,
-           "tiny": {"contact": tiny_w, "separation": tiny_f, "release": tiny_f,
-                    "crush": tiny_f, "unload": tiny_f}}
-    top_st = {"phase": "contact", "V": top.velocity, "X": 0.0, "w": 0.0, "N": 0.0}
-    foot_st = {"phase": {"wall": "contact", "spring": "contact"}.get(foot.kind, "free"),
-               "w": 0.0, "N": 0.0, "surface": 0.0, "d_max": 0.0, "d_r": 0.0, "committed": 0.0,
-               "advance": 0.0}
+    x, to_coef, q, xs, gauss_x, gauss_w = _basis(p.nodes)
+    nodes = p.nodes
+    cx = np.zeros(C_SIZE)
+    cx[C_HMAX] = RATE_TIMES_PIECE / rate_max if rate_max > 0 else tau
+    cx[C_FLOOR], cx[C_RESOLVE], cx[C_TAU] = p.tol * scale, p.resolve * scale, tau
+    cx[C_TINY_F], cx[C_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
+    ep_top, ep_foot = _end_params(top, None), _end_params(None, foot)
+    top_st, foot_st = np.zeros(S_SIZE), np.zeros(S_SIZE)
+    top_st[S_PHASE], top_st[S_MASS_V] = PH_CONTACT, top.velocity
+    foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_FREE
     if foot.kind == "rock":     # touching virgin rock, unloaded
-        foot_st["phase"] = "k1" if foot.threshold == 0.0 else "k2"
+        foot_st[S_PHASE] = PH_K1 if foot.threshold == 0.0 else PH_K2
+    hist = _piece_rows(top.history)
     # the rod moving at V, stress-free: f = Z V / 2 and g = -Z V / 2 everywhere (M60)
-    sent_down = [Piece(-tau, 0.0, np.array([0.5 * z * p.rod_velocity]))]
-    sent_up = [Piece(-tau, 0.0, np.array([-0.5 * z * p.rod_velocity]))]
+    sent_down = _piece_rows([Piece(-tau, 0.0, np.array([0.5 * z * p.rod_velocity]))], P_C + nodes)
+    sent_up = _piece_rows([Piece(-tau, 0.0, np.array([-0.5 * z * p.rod_velocity]))], P_C + nodes)
     events, top_q, foot_q, t_win = [], [], [], []
     ledger = {k: [] for k in ("rod_energy", "rod_momentum", "mass_energy", "top_spring_energy",
                               "foot_elastic_energy", "foot_work", "dissipation", "total_energy")}
@@ -616,12 +984,13 @@ def solve(p: RodParams) -> RodResult:
 
     def record(t):
         # (M66): the rod's energy and momentum are those of the waves sent in the last tau
-        rod_e = sum(piece_integral(pc, True) for pc in sent_down + sent_up) / z
-        mom = (sum(piece_integral(pc) for pc in sent_down)
-               - sum(piece_integral(pc) for pc in sent_up))
-        mass_e = 0.5 * top.mass * top_st["V"] ** 2 if top.kind == "mass" else 0.0
-        top_spring = (top_st["N"] ** 2 / (2 * top.contact_stiffness)
-                      if top.kind == "mass" and top_st["phase"] == "contact"
+        down1, down2 = integrals(sent_down, len(sent_down), gauss_x, gauss_w)
+        up1, up2 = integrals(sent_up, len(sent_up), gauss_x, gauss_w)
+        rod_e = (down2 + up2) / z
+        mom = down1 - up1
+        mass_e = 0.5 * top.mass * top_st[S_MASS_V] ** 2 if top.kind == "mass" else 0.0
+        top_spring = (top_st[S_N] ** 2 / (2 * top.contact_stiffness)
+                      if top.kind == "mass" and top_st[S_PHASE] == PH_CONTACT
                       and not math.isinf(top.contact_stiffness) else 0.0)
         t_win.append(t)
         for key, val in (("rod_energy", rod_e), ("rod_momentum", mom), ("mass_energy", mass_e),
@@ -635,61 +1004,74 @@ def solve(p: RodParams) -> RodResult:
     n_win = int(math.ceil(p.duration / tau - 1e-9))
     for k in range(n_win):
         t0, t1 = k * tau, (k + 1) * tau
-        g_in = [Piece(pc.t0 + tau, pc.t1 + tau, pc.c, pc.hard) for pc in sent_up]
-        f_in = [Piece(pc.t0 + tau, pc.t1 + tau, pc.c, pc.hard) for pc in sent_down]
-        res_top = _advance_end("top", top, z, top_st, g_in, top.history, t0, t1, ctx, events)
-        res_foot = _advance_end("foot", foot, z, foot_st, f_in, (), t0, t1, ctx, events)
-        if res_top is None or res_foot is None:
+        g_in, f_in = _shifted(sent_up, tau), _shifted(sent_down, tau)
+        st_top, st_foot = top_st.copy(), foot_st.copy()
+        ok_top, sd, n_sd, tq, n_tq, ev_top, n_ev_top = advance(
+            WHERE_TOP, ep_top, z, st_top, g_in, len(g_in), hist, len(hist), t0, t1, cx,
+            x, to_coef, q, xs)
+        ok_foot, su, n_su, fq, n_fq, ev_foot, n_ev_foot = advance(
+            WHERE_FOOT, ep_foot, z, st_foot, f_in, len(f_in), hist, 0, t0, t1, cx,
+            x, to_coef, q, xs)
+        events += [ev_top[:n_ev_top], ev_foot[:n_ev_foot]]
+        if not (ok_top and ok_foot):
             status = 2
             break
-        sent_down, top_st, tq = res_top
-        sent_up, foot_st, fq = res_foot
-        top_q += tq
-        foot_q += fq
+        sent_down, top_st, sent_up, foot_st = sd[:n_sd], st_top, su[:n_su], st_foot
+        top_q.append(tq[:n_tq])
+        foot_q.append(fq[:n_fq])
         # the work on the foot's law: the power N v = (f^2 - g^2) / Z in and out (M66)
-        foot_work += (sum(piece_integral(pc, True) for pc in f_in)
-                      - sum(piece_integral(pc, True) for pc in sent_up)) / z
+        foot_work += (integrals(f_in, len(f_in), gauss_x, gauss_w)[1]
+                      - integrals(sent_up, len(sent_up), gauss_x, gauss_w)[1]) / z
         record(t1)
         n_pieces += len(sent_down) + len(sent_up)
         if n_pieces > p.max_pieces:
             status = 1
             break
 
-    events.sort(key=lambda e: e[0])
+    ev = np.concatenate(events) if events else np.zeros((0, 4))
+    ev = ev[np.argsort(ev[:, V_T], kind="stable")]
+    width = 2 + NQ * nodes
+    top_pieces = EndPieces(np.concatenate(top_q) if top_q else np.zeros((0, width)),
+                           QUANTITIES if top.kind == "mass" else QUANTITIES[:3], nodes,
+                           p.kernel)
+    foot_pieces = EndPieces(np.concatenate(foot_q) if foot_q else np.zeros((0, width)),
+                            QUANTITIES[:3], nodes, p.kernel)
     samples = {}
     if p.sample_dt > 0 and len(t_win) > 1:
         ts = np.arange(0.0, t_win[-1], p.sample_dt)
         samples = {"t": ts}
-        for name, qs in (("top", top_q), ("foot", foot_q)):
+        for name, qs in (("top", top_pieces), ("foot", foot_pieces)):
             for qn in ("N", "v", "w"):
                 samples[f"{name}_{qn}"] = evaluate(qs, qn, ts)
         if top.kind == "mass":
-            samples["mass_V"] = evaluate(top_q, "V", ts)
-    counters = dict(pieces=n_pieces, max_terms=ctx["max_terms"], truncated=ctx["truncated"],
-                    halvings=ctx["halvings"], unresolved=ctx["unresolved"],
-                    tail=ctx["tail"], advance=foot_st["advance"], windows=len(t_win) - 1)
+            samples["mass_V"] = evaluate(top_pieces, "V", ts)
+    counters = dict(pieces=n_pieces, max_terms=int(cx[C_MAX_TERMS]),
+                    truncated=float(cx[C_TRUNCATED]), halvings=int(cx[C_HALVINGS]),
+                    unresolved=int(cx[C_UNRESOLVED]), tail=float(cx[C_TAIL]),
+                    advance=float(foot_st[S_ADVANCE]), windows=len(t_win) - 1)
     return RodResult(
         status=status, message=MESSAGES[status], params=p,
-        event_t=np.array([e[0] for e in events]),
-        event_where=np.array([e[1] for e in events], dtype=object),
-        event_kind=np.array([e[2] for e in events], dtype=object),
-        event_value=np.array([e[3] for e in events]),
+        event_t=ev[:, V_T].copy(),
+        event_where=np.array([("top", "foot")[int(w)] for w in ev[:, V_WHERE]], dtype=object),
+        event_kind=np.array([EVENT_NAMES[int(k)] for k in ev[:, V_KIND]], dtype=object),
+        event_value=ev[:, V_VALUE].copy(),
         t_win=np.array(t_win), ledger={k: np.array(v) for k, v in ledger.items()},
-        top_pieces=top_q, foot_pieces=foot_q, samples=samples, counters=counters)
+        top_pieces=top_pieces, foot_pieces=foot_pieces, samples=samples, counters=counters)
 
 
-def evaluate(pieces, quantity: str, t) -> np.ndarray:
+def evaluate(pieces: EndPieces, quantity: str, t) -> np.ndarray:
     """``quantity`` (``"N"`` force, ``"v"`` velocity, ``"w"`` displacement; at a mass top also
     ``"V"``, ``"X"``, the mass's) at times ``t``, from a result's ``top_pieces`` or
     ``foot_pieces``; NaN outside the run."""
-    t = np.atleast_1d(np.asarray(t, float))
-
-    def value(pc, ts):
-        if quantity not in pc.c:
-            return None
-        return cheb.chebval(2.0 * (ts - pc.t0) / (pc.t1 - pc.t0) - 1.0, pc.c[quantity])
-
-    return _by_piece(pieces, t, t, True, np.nan, value)
+    t = np.ascontiguousarray(np.atleast_1d(np.asarray(t, float)))
+    out = np.full(t.shape, np.nan)
+    if quantity not in pieces.names or not len(pieces):
+        return out
+    col = 2 + QUANTITIES.index(quantity) * pieces.nodes
+    flat = t.ravel()
+    res = np.empty(flat.shape)
+    _kernel(_evaluate, pieces.kernel)(pieces.rows, len(pieces), col, pieces.nodes, flat, res)
+    return res.reshape(t.shape)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -772,7 +1154,7 @@ the block has left and the rock released well before (the first release comes af
 def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2: float,
                threshold: float = 0.0, contact_stiffness: float = math.inf,
                stem_velocity: float = 0.0, transits: int = BLOW_TRANSITS,
-               nodes: int = 32) -> ElasticBlow:
+               nodes: int = 32, kernel: str = "auto") -> ElasticBlow:
     """The block striking the elastic stem that stands, stress-free, on virgin rock.
 
     The block (``block_mass`` kg at ``block_velocity`` m/s towards the rock) touches the top of
@@ -800,6 +1182,8 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
         block on the crushing branch).
     nodes : int
         Chebyshev nodes per piece.
+    kernel : str
+        ``"auto"``, ``"numba"`` or ``"python"``: see :class:`RodParams`.
 
     Returns
     -------
@@ -818,7 +1202,7 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
            if has_block else Top(kind="free"))
     p = RodParams(rod, top, Foot(kind="rock", k1=k1, k2=k2, threshold=threshold, removal=True),
                   rod_velocity=v_stem, duration=duration, nodes=nodes,
-                  sample_dt=duration / (50 * transits))
+                  sample_dt=duration / (50 * transits), kernel=kernel)
     res = solve(p)
     if res.status != 0:
         raise RuntimeError(f"the elastic blow stopped: {res.message}")
