@@ -1,0 +1,85 @@
+"""Benchmark of the elastic-rod solver (:mod:`ultradrill_cli.rod`).  A script, not a test.
+
+Prints, all measured in the same run:
+
+* one blow of the prototype's block on its elastic stem (``rod.block_blow``: 5 g at 1 and at
+  6 m/s, the threshold rock ``k1 = 4e7``, ``k2 = 3.56e8``, ``F_c = 3934`` N; 60 transit
+  times), per blow and per piece, with the compiled solver (``kernel="numba"``, after a
+  warm-up call so that compilation / cache loading is excluded) and with the very same
+  functions uncompiled (``kernel="python"``), and their ratio;
+* a long run (``rod.solve``, 200 transit times of a block on the stem pressed on a spring),
+  both ways.
+
+Times are CPU times of this process (``time.process_time``, best of ``--repeat``).
+
+    python bench/bench_rod.py [--repeat N]
+"""
+import argparse
+import math
+import time
+
+from ultradrill_cli import rod as R
+from ultradrill_cli.jit import compiling
+
+STEM = R.Rod(0.1, math.pi * 3e-3 ** 2, 7850.0, 2.06e11)
+K1, K2, F_C = 4.0e7, 3.56e8, 3934.0
+
+
+def _blow(v: float, kernel: str):
+    return R.block_blow(STEM, 0.005, v, K1, K2, threshold=F_C, kernel=kernel)
+
+
+def _long(kernel: str):
+    top = R.Top(kind="mass", mass=0.005, velocity=1.0)
+    foot = R.Foot(kind="spring", stiffness=K2)
+    return R.solve(R.RodParams(STEM, top, foot, duration=200 * STEM.transit_time,
+                               kernel=kernel))
+
+
+def _best(fn, repeat: int):
+    """(result, fastest CPU time of ``repeat`` calls)."""
+    best, r = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.process_time()
+        r = fn()
+        best = min(best, time.process_time() - t0)
+    return r, best
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5, help="calls per timing (best is kept)")
+    args, _ = ap.parse_known_args(argv if argv is not None else [])
+    have_numba = compiling()
+    kern = "numba" if have_numba else "python"
+    if not have_numba:
+        print("numba is not importable: only the pure-Python path is measured")
+
+    t0 = time.perf_counter()              # warm-up: compilation or the cache's loading
+    _blow(1.0, kern)
+    _long(kern)
+    print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
+
+    for v in (1.0, 6.0):
+        b, t_k = _best(lambda: _blow(v, kern), args.repeat)
+        _, t_p = _best(lambda: _blow(v, "python"), max(1, args.repeat // 2))
+        print(f"block_blow 5 g at {v:g} m/s, {b.pieces} pieces, {b.rock_contacts} rock and "
+              f"{b.top_contacts} top contacts:")
+        print(f"  kernel={kern}: {1e3 * t_k:.2f} ms per blow, {b.pieces / t_k:,.0f} pieces/s")
+        print(f"  uncompiled:   {1e3 * t_p:.1f} ms per blow, {b.pieces / t_p:,.0f} pieces/s; "
+              f"compiled / uncompiled {t_p / t_k:.1f}x")
+
+    r, t_k = _best(lambda: _long(kern), args.repeat)
+    _, t_p = _best(lambda: _long("python"), 1)
+    n = r.counters["pieces"]
+    print(f"solve, block on the stem pressed on a spring, 200 transits, {n} pieces:")
+    print(f"  kernel={kern}: {1e3 * t_k:.1f} ms ({1e3 * t_k / 200:.3f} ms per transit), "
+          f"{n / t_k:,.0f} pieces/s")
+    print(f"  uncompiled:   {1e3 * t_p:.0f} ms ({1e3 * t_p / 200:.2f} ms per transit), "
+          f"{n / t_p:,.0f} pieces/s; compiled / uncompiled {t_p / t_k:.1f}x")
+
+
+if __name__ == "__main__":
+    import sys
+
+    main(sys.argv[1:])

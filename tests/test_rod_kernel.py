@@ -1,0 +1,122 @@
+"""The elastic-rod solver compiled and uncompiled (docs/model.md 5.7): ``kernel="numba"`` and
+``kernel="python"`` run the same functions (:mod:`ultradrill_cli.jit`), and agree event by
+event and in the energy ledger; the rod's event search refines its roots with the event
+solver's Brent step, which is scipy's ``brentq`` step for step."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from ultradrill_cli import motion
+from ultradrill_cli import rod as R
+from ultradrill_cli.jit import compiling, python_twin
+
+STEEL = R.Rod(length=0.1, area=math.pi * 3e-3 ** 2, density=7850.0, youngs_modulus=2.0e11)
+STEM = R.Rod(0.1, math.pi * 3e-3 ** 2, 7850.0, 2.06e11)
+TAU = STEEL.transit_time
+
+CASES = {
+    "Saint-Venant, mass on a rod on a wall": R.RodParams(
+        STEEL, R.Top(kind="mass", mass=0.005, velocity=1.0), R.Foot(kind="wall"),
+        duration=4 * TAU),
+    "block behind a contact spring on a spring, 120 transits": R.RodParams(
+        STEEL, R.Top(kind="mass", mass=0.005, velocity=1.0, contact_stiffness=1e8),
+        R.Foot(kind="spring", stiffness=3.56e8), duration=120 * TAU),
+    "heavy mass on a wall, 200 transits": R.RodParams(
+        STEEL, R.Top(kind="mass", mass=0.1, velocity=1.0), R.Foot(kind="wall"),
+        duration=200 * TAU),
+    "Lundberg's wave on the bilinear rock": R.RodParams(
+        STEEL, R.Top(kind="incident", history=R.rectangular(800.0, 1.26 * STEEL.impedance / 4e7)),
+        R.Foot(kind="rock", k1=4e7, k2=3.5e8, threshold=0.0, removal=False),
+        duration=8 * TAU),
+}
+
+
+@pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
+@pytest.mark.parametrize("case", list(CASES))
+def test_rod_compiled_and_uncompiled_agree_event_by_event(case):
+    p = CASES[case]
+    a = R.solve(dataclasses.replace(p, kernel="python"))
+    b = R.solve(dataclasses.replace(p, kernel="numba"))
+    assert (a.status, list(a.event_where), list(a.event_kind)) == \
+        (b.status, list(b.event_where), list(b.event_kind))
+    assert a.counters["pieces"] == b.counters["pieces"]
+    np.testing.assert_allclose(b.event_t, a.event_t, rtol=1e-12)
+    np.testing.assert_allclose(b.event_value, a.event_value, rtol=1e-12,
+                               atol=1e-12 * np.abs(a.event_value).max(initial=1.0))
+    e0 = a.ledger["total_energy"][0]
+    for key in a.ledger:
+        np.testing.assert_allclose(b.ledger[key], a.ledger[key], rtol=1e-12, atol=1e-12 * e0,
+                                   err_msg=key)
+    ts = np.linspace(0.0, a.t_win[-1], 301)
+    for end in ("top_pieces", "foot_pieces"):
+        np.testing.assert_allclose(R.evaluate(getattr(b, end), "N", ts),
+                                   R.evaluate(getattr(a, end), "N", ts), rtol=1e-12,
+                                   atol=1e-12 * np.abs(a.event_value).max(initial=1.0) + 1e-300)
+
+
+@pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
+@pytest.mark.parametrize("v", [1.0, 6.0])
+def test_blow_on_the_threshold_rock_compiled_and_uncompiled_agree(v):
+    """The prototype's block on its elastic stem on the threshold rock (it crushes at 6 m/s):
+    every figure of the blow to 1e-12, the energy balance (a rounding residue) to 1e-12 of
+    the block's energy."""
+    a = R.block_blow(STEM, 0.005, v, 4e7, 3.56e8, threshold=3934.0, kernel="python")
+    b = R.block_blow(STEM, 0.005, v, 4e7, 3.56e8, threshold=3934.0, kernel="numba")
+    sa, sb = a.summary(), b.summary()
+    assert sa.keys() == sb.keys()
+    for key in sa:
+        if key == "energy_balance_error":
+            assert abs(sb[key] - sa[key]) < 1e-12, key
+        else:
+            assert sb[key] == pytest.approx(sa[key], rel=1e-12, abs=1e-300), key
+    assert a.pieces == b.pieces
+    np.testing.assert_allclose(b.rock_force, a.rock_force, rtol=0, atol=1e-12 * a.peak_force_n)
+    if v == 6.0:
+        assert a.energy_absorbed_j > 0.0
+
+
+def test_rod_kernel_choice():
+    with pytest.raises(ValueError, match="kernel"):
+        R.solve(dataclasses.replace(CASES["Saint-Venant, mass on a rod on a wall"],
+                                    kernel="fortran"))
+
+
+@pytest.mark.parametrize("coefs", [(0.3, -1.0, 0.2), (0.05, -0.4, 0.0, 0.3, -0.01),
+                                   (1e-3, -2.0, 1.5, -0.7, 0.2, -0.05)])
+def test_event_roots_are_scipys_brentq(coefs):
+    """The rod's first root (sampling, then :func:`motion.brent_step`) is scipy's ``brentq``
+    at the tolerances the rod used, to the last bit."""
+    from numpy.polynomial import chebyshev as cheb
+    from scipy.optimize import brentq
+
+    nodes = 8
+    ec = np.zeros((1, R.P_C + nodes))
+    ec[0, R.P_NC] = nodes
+    ec[0, R.P_C:R.P_C + len(coefs)] = coefs
+    c = ec[0, R.P_C:]
+    xs = np.linspace(-1.0, 1.0, 4 * nodes + 1)
+    val = cheb.chebval(xs, c)
+    i = int(np.nonzero(val[1:] < -1e-13)[0][0]) + 1
+    ref = brentq(lambda u: cheb.chebval(u, c), xs[i - 1], xs[i], xtol=1e-15, rtol=1e-15)
+    for fn in (R._first_root, python_twin(R._first_root)):
+        assert fn(ec, 0, 2.0, 1e-13, xs) == 0.5 * 2.0 * (ref + 1.0)
+
+
+def test_brent_step_is_the_event_solvers_brent():
+    """:func:`motion.brent` is :func:`motion.brent_step` driven over a motion row."""
+    M = motion.row(0.4, -1.0, 0.1, sins=((0.05, 30.0, 0.3),))
+    a, b = 0.0, 1.0
+    ref = brentq_row(M, a, b)
+    assert motion.brent(M, 0, a, b, motion.meval(M, 0, a), motion.meval(M, 0, b)) == ref
+
+
+def brentq_row(M, a, b):
+    from scipy.optimize import brentq
+
+    return brentq(lambda t: python_twin(motion.meval)(M, 0, t), a, b, xtol=motion.XTOL,
+                  rtol=motion.RTOL)
