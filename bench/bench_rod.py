@@ -61,8 +61,8 @@ def main(argv=None):
     print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
 
     for v in (1.0, 6.0):
-        b, t_k = _best(lambda: _blow(v, kern), args.repeat)
-        _, t_p = _best(lambda: _blow(v, "python"), max(1, args.repeat // 2))
+        b, t_k = _best(lambda v=v: _blow(v, kern), args.repeat)
+        _, t_p = _best(lambda v=v: _blow(v, "python"), max(1, args.repeat // 2))
         print(f"block_blow 5 g at {v:g} m/s, {b.pieces} pieces, {b.rock_contacts} rock and "
               f"{b.top_contacts} top contacts:")
         print(f"  kernel={kern}: {1e3 * t_k:.2f} ms per blow, {b.pieces / t_k:,.0f} pieces/s")

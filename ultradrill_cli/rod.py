@@ -1233,7 +1233,8 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
     return ElasticBlow(
         block_mass_kg=block_mass, block_velocity_m_s=v, stem_mass_kg=rod.mass,
         impedance_n_s_m=rod.impedance, transit_time_s=tau, duration_s=float(res.t_win[-1]),
-        peak_force_n=float(peak), contact_time_s=(float(t_rel - (tau if has_block else 0.0)) if releases
+        peak_force_n=float(peak),
+        contact_time_s=(float(t_rel - (tau if has_block else 0.0)) if releases
                         else float("nan")),
         energy_in_j=e_in, energy_absorbed_j=absorbed,
         energy_absorbed_run_j=float(led["dissipation"][-1]), permanent_penetration_m=d_r,
