@@ -176,7 +176,21 @@ def _piece_rows(pieces, width: int = 0) -> np.ndarray:
 @njit
 def clenshaw(c, nc, x):
     """The Chebyshev series ``c[:nc]`` at ``x``: Clenshaw's recurrence, the operations of
-    ``numpy.polynomial.chebyshev.chebval`` in its order."""
+    ``numpy.polynomial.chebyshev.chebval`` in its order.
+
+    Parameters
+    ----------
+    c : ndarray
+        Coefficients (at least ``nc``).
+    nc : int
+        Number of coefficients used, >= 1.
+    x : float
+        The point, on [-1, 1] for a piece.
+
+    Returns
+    -------
+    float
+    """
     if nc == 1:
         c0 = c[0]
         c1 = 0.0
@@ -196,7 +210,21 @@ def clenshaw(c, nc, x):
 
 @njit
 def cheb_row(P, r, x):
-    """Piece row ``r`` of ``P`` at the piece's own ``x`` on [-1, 1]."""
+    """Piece row ``r`` of ``P`` at the piece's own ``x`` on [-1, 1].
+
+    Parameters
+    ----------
+    P : ndarray
+        Piece rows ``[t0, t1, hard, n, c_0 .. c_{n-1}, ...]``.
+    r : int
+        The row.
+    x : float
+        The point, ``2 (t - t0) / (t1 - t0) - 1``.
+
+    Returns
+    -------
+    float
+    """
     return clenshaw(P[r, P_C:], int(P[r, P_NC]), x)
 
 
@@ -1060,9 +1088,24 @@ def solve(p: RodParams) -> RodResult:
 
 
 def evaluate(pieces: EndPieces, quantity: str, t) -> np.ndarray:
-    """``quantity`` (``"N"`` force, ``"v"`` velocity, ``"w"`` displacement; at a mass top also
-    ``"V"``, ``"X"``, the mass's) at times ``t``, from a result's ``top_pieces`` or
-    ``foot_pieces``; NaN outside the run."""
+    """A quantity of one end at given times.
+
+    Parameters
+    ----------
+    pieces : EndPieces
+        A result's ``top_pieces`` or ``foot_pieces``.
+    quantity : str
+        ``"N"`` force, ``"v"`` velocity, ``"w"`` displacement; at a mass top also ``"V"``,
+        ``"X"``, the mass's.
+    t : array_like
+        Times (s).
+
+    Returns
+    -------
+    ndarray
+        The values, shaped as ``t``; NaN outside the run (and for a quantity the end has
+        not).
+    """
     t = np.ascontiguousarray(np.atleast_1d(np.asarray(t, float)))
     out = np.full(t.shape, np.nan)
     if quantity not in pieces.names or not len(pieces):
