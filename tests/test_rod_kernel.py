@@ -46,17 +46,19 @@ def test_rod_compiled_and_uncompiled_agree_event_by_event(case):
         (b.status, list(b.event_where), list(b.event_kind))
     assert a.counters["pieces"] == b.counters["pieces"]
     np.testing.assert_allclose(b.event_t, a.event_t, rtol=1e-12)
-    np.testing.assert_allclose(b.event_value, a.event_value, rtol=1e-12,
-                               atol=1e-12 * np.abs(a.event_value).max(initial=1.0))
-    e0 = a.ledger["total_energy"][0]
-    for key in a.ledger:
-        np.testing.assert_allclose(b.ledger[key], a.ledger[key], rtol=1e-12, atol=1e-12 * e0,
-                                   err_msg=key)
     ts = np.linspace(0.0, a.t_win[-1], 301)
-    for end in ("top_pieces", "foot_pieces"):
-        np.testing.assert_allclose(R.evaluate(getattr(b, end), "N", ts),
-                                   R.evaluate(getattr(a, end), "N", ts), rtol=1e-12,
-                                   atol=1e-12 * np.abs(a.event_value).max(initial=1.0) + 1e-300)
+    forces = {end: R.evaluate(getattr(a, end), "N", ts) for end in ("top_pieces", "foot_pieces")}
+    scale = max(float(np.nanmax(np.abs(f))) for f in forces.values())     # N
+    np.testing.assert_allclose(b.event_value, a.event_value, rtol=1e-12, atol=1e-12 * scale)
+    # the ledger to 1e-12 of the run's largest energy (J) and momentum (N s)
+    e_max = max(float(np.abs(v).max()) for k, v in a.ledger.items() if k != "rod_momentum")
+    for key in a.ledger:
+        tol = float(np.abs(a.ledger[key]).max()) if key == "rod_momentum" else e_max
+        np.testing.assert_allclose(b.ledger[key], a.ledger[key], rtol=1e-12, atol=1e-12 * tol,
+                                   err_msg=key)
+    for end, force in forces.items():
+        np.testing.assert_allclose(R.evaluate(getattr(b, end), "N", ts), force, rtol=1e-12,
+                                   atol=1e-12 * scale, err_msg=end)
 
 
 @pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
