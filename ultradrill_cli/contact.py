@@ -82,7 +82,9 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
-from scipy import integrate, optimize, special
+from scipy import integrate, special
+
+from .roots import bounded_minimum
 
 __all__ = [
     "pressure",
@@ -527,10 +529,10 @@ def ring_crack_force(a: float, nu: float, tensile_strength: float, n: float = -0
     lo, hi = max(rs[i] - 1e-3 * a, 0.0), min(rs[i] + 1e-3 * a, 3.0 * a)
     for (u, w) in ((lo, min(hi, a * (1 - 1e-12))), (max(lo, a), hi)):
         if w > u:
-            res = optimize.minimize_scalar(lambda q: -float(surf_s1(q)), bounds=(u, w),
-                                           method="bounded", options={"xatol": 1e-9 * a})
-            if -res.fun > best[0]:
-                best = (float(-res.fun), float(res.x), 0.0)
+            r_best, s_neg, _ = bounded_minimum(lambda q: -float(surf_s1(q)), u, w,
+                                               xatol=1e-9 * a)
+            if -s_neg > best[0]:
+                best = (float(-s_neg), float(r_best), 0.0)
     nr, nz = grid
     sf = stress_field(np.linspace(0.0, 2.0 * a, nr), np.linspace(1.5 * a / nz, 1.5 * a, nz),
                       a, p0, n, nu)

@@ -29,9 +29,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize
 
 from . import transducer as tr
+from .roots import bracketed_root
 from .transducer import radius, webster_numeric
 
 SHAPES = ("uniform", "stepped", "conical", "exponential", "catenoidal", "gaussian")
@@ -107,9 +107,8 @@ def tuned_length(shape: str, f: float, rho: float, modulus: float, r1: float,
         if va == 0:
             return float(a)
         if va * vb < 0:
-            return float(optimize.brentq(lambda L: free_free_b(shape, f, rho, modulus, r1, r2,
-                                                               L), a, b, xtol=1e-14,
-                                         rtol=1e-13))
+            return float(bracketed_root(lambda L: free_free_b(shape, f, rho, modulus, r1, r2,
+                                                              L), a, b, xtol=1e-14, rtol=1e-13))
     raise ValueError(f"no half-wave {shape} horn resonates at {f:g} Hz up to "
                      f"{grid[-1]:.4g} m (below the cut-off of this flare?)")
 

@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from . import roots
 from .jit import njit
 
 TWO_PI = 2.0 * math.pi
@@ -56,6 +57,9 @@ XTOL = 1e-15
 RTOL = 4.0 * 2.220446049250313e-16
 """Relative part of the root tolerance (4 ulp of tau)."""
 STACK = 512
+
+brent_root_step = njit(roots.brent_root_step)
+"""Brent's root iteration, compiled for :func:`brent`."""
 
 
 # ---------------------------------------------------------------------------- building rows
@@ -497,44 +501,16 @@ def start_exclusion(M, r, horizon, released):
 
 @njit
 def brent(M, r, xa, xb, fa, fb):
-    """Root of row r bracketed by [xa, xb] (fa fb < 0): inverse quadratic / secant steps kept
-    inside the bracket, else bisection, until the bracket is below XTOL + RTOL |x|."""
-    xpre, xcur = xa, xb
-    fpre, fcur = fa, fb
+    """Root of row r bracketed by [xa, xb] (fa fb < 0), by Brent's iteration
+    (:func:`ultradrill_cli.roots.brent_root_step`), until the bracket is below
+    XTOL + RTOL |x|; after 100 iterations, the last iterate."""
+    xpre, fpre, xcur, fcur = xa, fa, xb, fb
     xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
     for _ in range(100):
-        if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
-            xblk, fblk = xpre, fpre
-            spre = xcur - xpre
-            scur = spre
-        if abs(fblk) < abs(fcur):
-            xpre, xcur, xblk = xcur, xblk, xcur
-            fpre, fcur, fblk = fcur, fblk, fcur
-        delta = (XTOL + RTOL * abs(xcur)) / 2.0
-        sbis = (xblk - xcur) / 2.0
-        if fcur == 0.0 or abs(sbis) < delta:
+        done, xpre, fpre, xcur, xblk, fblk, spre, scur = brent_root_step(
+            xpre, fpre, xcur, fcur, xblk, fblk, spre, scur, XTOL, RTOL)
+        if done:
             return xcur
-        if abs(spre) > delta and abs(fcur) < abs(fpre):
-            if xpre == xblk:
-                stry = -fcur * (xcur - xpre) / (fcur - fpre)          # secant
-            else:
-                dpre = (fpre - fcur) / (xpre - xcur)                   # inverse quadratic
-                dblk = (fblk - fcur) / (xblk - xcur)
-                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
-            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
-                spre = scur
-                scur = stry
-            else:
-                spre = sbis
-                scur = sbis
-        else:
-            spre = sbis
-            scur = sbis
-        xpre, fpre = xcur, fcur
-        if abs(scur) > delta:
-            xcur += scur
-        else:
-            xcur += delta if sbis > 0 else -delta
         fcur = meval(M, r, xcur)
     return xcur
 

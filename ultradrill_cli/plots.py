@@ -363,7 +363,7 @@ def horn_frequency_hz(data: GroupData) -> float | None:
 
 
 def _fit_frequency(t: np.ndarray, u: np.ndarray) -> float | None:
-    from scipy.optimize import minimize_scalar
+    from .roots import bounded_minimum
 
     order = np.argsort(t)
     t, u = t[order], u[order]
@@ -387,9 +387,8 @@ def _fit_frequency(t: np.ndarray, u: np.ndarray) -> float | None:
         return float(np.sum((A @ coef - d2) ** 2))
 
     df = float(freqs[1])
-    res = minimize_scalar(residual, bounds=(f0 - df, f0 + df), method="bounded",
-                          options={"xatol": 1e-7 * f0})
-    return float(res.x) if res.success else f0
+    f, _, converged = bounded_minimum(residual, f0 - df, f0 + df, xatol=1e-7 * f0)
+    return float(f) if converged else f0
 
 
 def _events(data: GroupData) -> tuple[np.ndarray, np.ndarray, dict]:

@@ -53,9 +53,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
-from scipy.optimize import brentq
 
 from .rock import envelope_force, episode_dissipation, permanent_penetration
+from .roots import bracketed_root
 
 MESSAGES = {
     0: "reached the end of the run",
@@ -361,7 +361,8 @@ def _first_root(c: np.ndarray, h: float, tiny: float):
     i = out[0] + 1
     if val[i - 1] <= 0.0:
         return 0.5 * h * (x[i - 1] + 1.0)
-    root = brentq(lambda u: cheb.chebval(u, c), x[i - 1], x[i], xtol=1e-15, rtol=1e-15)
+    root = bracketed_root(lambda u: cheb.chebval(u, c), x[i - 1], x[i], xtol=1e-15,
+                          rtol=1e-15)
     return 0.5 * h * (root + 1.0)
 
 

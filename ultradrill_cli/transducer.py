@@ -28,10 +28,10 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy import optimize
 
 from . import paper, result
 from .config import EPS0, DrillConfig, ElasticMaterial, PiezoMaterial, Transducer
+from .roots import bounded_minimum, bracketed_root
 
 CHUNK = 8192  # frequencies per vectorized pass: keeps the working arrays in cache
 
@@ -699,7 +699,7 @@ def _value_and_slope(model: Model, f: float, kind: str):
 def _extremum(model: Model, f_grid, vals, i, kind: str) -> float:
     """Refine the minimum of |Z| (kind 'z') or of |Y| (kind 'y') bracketed by grid point i.
 
-    Root of d|W|^2/dw = 2 Re(conj(W) W') for W = Z or Y, found by brentq to 1e-13 relative:
+    Root of d|W|^2/dw = 2 Re(conj(W) W') for W = Z or Y, found by Brent's method to 1e-13 relative:
     limited neither by the grid nor by the sqrt(eps) floor of minimizing values.
     """
 
@@ -711,7 +711,7 @@ def _extremum(model: Model, f_grid, vals, i, kind: str) -> float:
     hi = f_grid[min(i + 1, len(f_grid) - 1)]
     s_lo, s_hi = slope(lo), slope(hi)
     if s_lo < 0 < s_hi:
-        return float(optimize.brentq(slope, lo, hi, xtol=1e-13 * hi, rtol=4 * np.finfo(float).eps))
+        return float(bracketed_root(slope, lo, hi, xtol=1e-13 * hi, rtol=4 * np.finfo(float).eps))
     return float(f_grid[i])  # the minimum sits on the band edge: reported by the caller
 
 
@@ -914,9 +914,8 @@ def _q_from_conductance(model: Model, f_r: float, freq) -> tuple[float, float]:
     def g(f):
         return float(np.real(1 / impedance(model, np.array([f]))[0]))
 
-    res = optimize.minimize_scalar(lambda f: -g(f), bounds=(f_r * 0.99, f_r * 1.01),
-                                   method="bounded", options={"xatol": 1e-9 * f_r})
-    f_s, gmax = float(res.x), -float(res.fun)
+    f_s, g_neg, _ = bounded_minimum(lambda f: -g(f), f_r * 0.99, f_r * 1.01, xatol=1e-9 * f_r)
+    gmax = -g_neg
     if not (gmax > 0 and math.isfinite(gmax)):
         return math.inf, f_s
     half = gmax / 2
@@ -928,7 +927,7 @@ def _q_from_conductance(model: Model, f_r: float, freq) -> tuple[float, float]:
             f_next = f + direction * step
             if g(f_next) < half:
                 a, b = sorted((f, f_next))
-                return optimize.brentq(lambda q: g(q) - half, a, b, xtol=1e-10 * f_s)
+                return bracketed_root(lambda q: g(q) - half, a, b, xtol=1e-10 * f_s)
             f, step = f_next, step * 1.5
         return math.nan
 
