@@ -13,7 +13,6 @@ import math
 import reprlib
 import typing
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -29,6 +28,7 @@ from pydantic import (
     model_validator,
 )
 
+from . import packaged
 from .units import (
     KINDS,
     Acceleration,
@@ -132,18 +132,13 @@ class PiezoMaterial(Strict):
 
 @lru_cache(maxsize=1)
 def material_library() -> dict[str, dict]:
-    text = resources.files("ultradrill_cli").joinpath("data/materials.yaml").read_text()
-    return yaml.safe_load(text)
+    return packaged.yaml_data("materials.yaml")
 
 
 @lru_cache(maxsize=1)
 def rock_library() -> dict[str, dict]:
-    out = {}
-    for entry in resources.files("ultradrill_cli").joinpath("data/rocks").iterdir():
-        if entry.name.endswith(".yaml"):
-            data = yaml.safe_load(entry.read_text())
-            out[entry.name[: -len(".yaml")]] = data
-    return out
+    return {name[len("rocks/"): -len(".yaml")]: packaged.yaml_data(name)
+            for name in packaged.names("rocks")}
 
 
 def _rock_key(name: str) -> str:
@@ -487,9 +482,8 @@ same fit gives 256 and 29.6 W.  The free transducer's Q is
 def stored_calibration() -> dict:
     """The constants written by ``udrill drill --rock all --calibrate --save-calibration
     ultradrill_cli/data/calibration.yaml`` (the packaged defaults of ``calibration:``)."""
-    path = resources.files("ultradrill_cli").joinpath("data/calibration.yaml")
     try:
-        return (yaml.safe_load(path.read_text()) or {}).get("calibration", {})
+        return (packaged.yaml_data("calibration.yaml") or {}).get("calibration", {})
     except FileNotFoundError:
         return {}
 
@@ -688,7 +682,12 @@ EMBEDDED = "prototype"
 
 
 def embedded_text() -> str:
-    return resources.files("ultradrill_cli").joinpath("data/prototype.yaml").read_text()
+    return packaged.text("prototype.yaml")
+
+
+def embedded_raw() -> dict:
+    """The raw mapping of the embedded default (a fresh copy: callers change it)."""
+    return copy.deepcopy(packaged.yaml_data("prototype.yaml"))
 
 
 def _dotted(loc: tuple) -> str:
@@ -836,7 +835,7 @@ def _extends(raw: dict, here: Path | None, chain: tuple = ()) -> dict:
         raise ConfigError([("extends", _given(target), "no cycle of extends")],
                           "cannot read config")
     if target == EMBEDDED:
-        parent, parent_here = parse_yaml(embedded_text(), "prototype.yaml (embedded)"), None
+        parent, parent_here = embedded_raw(), None
     else:
         p = Path(target) if here is None or Path(target).is_absolute() else here / target
         parent, _ = read_raw(p, chain + (target,))
@@ -858,7 +857,7 @@ def read_raw(path: str | Path | None, chain: tuple = ()) -> tuple[dict, str]:
     ``extends:`` is resolved, so the mapping is complete.
     """
     if path is None:
-        return parse_yaml(embedded_text(), "prototype.yaml (embedded)"), EMBEDDED
+        return embedded_raw(), EMBEDDED
     p = Path(path)
     if not p.exists():
         raise ConfigError([(str(p), "a path that does not exist", "an existing YAML file")],

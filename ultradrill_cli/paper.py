@@ -12,20 +12,16 @@ It imports nothing else of the package, so any module may use it.
 from __future__ import annotations
 
 import copy
-from functools import lru_cache
-from importlib import resources
+
+from . import packaged
 
 #: a per-rock column of the drill's rows that holds the paper's measurement, not a computed
 #: figure: the rock config's ``measured_rate_mm_min`` (paper Fig. 13 for the library rocks)
 MEASURED_COLUMNS = {"measured_rate_mm_min": "rates_mm_min"}
 
 
-@lru_cache(maxsize=1)
 def _table() -> dict:
-    import yaml
-
-    text = resources.files("ultradrill_cli").joinpath("data/paper.yaml").read_text("utf-8")
-    return yaml.safe_load(text)["values"]
+    return packaged.yaml_data("paper.yaml")["values"]
 
 
 def load() -> dict[str, dict]:
