@@ -129,6 +129,7 @@ def test_the_event_solvers_root_is_the_same_iteration():
         if not fa * fb < 0:
             continue
         checked += 1
-        expected = bracketed_root(lambda t: mo.meval(M, 0, t), a, b, xtol=mo.XTOL, rtol=mo.RTOL)
+        expected = bracketed_root(lambda t, M=M: mo.meval(M, 0, t), a, b, xtol=mo.XTOL,
+                                  rtol=mo.RTOL)
         assert mo.brent(M, 0, a, b, fa, fb) == expected
     assert checked > 20

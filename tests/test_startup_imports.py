@@ -43,3 +43,43 @@ def test_the_unit_cache_gives_what_pint_gives(tmp_path):
     off = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env={**os.environ, "UDRILL_CACHE_DIR": "off"}, check=True).stdout
     assert runs[0] == runs[1] == off
+
+
+#: the libraries a run of a command may load (beyond the standard library, Typer and rich)
+NEEDED = {
+    "--help": set(),
+    "impedance --no-save --json": {"numpy", "pydantic", "yaml"},
+    # numba loads scipy's BLAS wrappers when its compiler starts (numba.np.arraymath), and
+    # scipy loads numpy.ma
+    "drill --no-save --json": {"numpy", "pydantic", "yaml", "numba", "scipy", "numpy.ma"},
+}
+#: finer: modules of the libraries above that these commands must not load either
+#: (Typer itself loads rich.markdown, pygments and rich.traceback to format --help: not ours)
+NOT_NEEDED = ("scipy.optimize", "scipy.integrate", "scipy.special", "numpy.ma")
+
+
+def _command_loads(args: str, env: dict) -> list[str]:
+    """The libraries of HEAVY and NOT_NEEDED loaded by the end of ``udrill ARGS`` (run as the
+    console script runs it, in a new process)."""
+    probe = ("import atexit, json, runpy, sys\n"
+             f"watch = {HEAVY + NOT_NEEDED!r}\n"
+             "atexit.register(lambda: print('LOADED', json.dumps(sorted(m for m in watch "
+             "if m in sys.modules)), file=sys.stderr))\n"
+             f"sys.argv = ['udrill', *{args.split()!r}]\n"
+             "runpy.run_module('ultradrill_cli', run_name='__main__')\n")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         env={**os.environ, "MPLBACKEND": "Agg", **env})
+    assert out.returncode == 0, out.stderr[-2000:]
+    line = [x for x in out.stderr.splitlines() if x.startswith("LOADED ")][-1]
+    return json.loads(line[len("LOADED "):])
+
+
+def test_a_command_loads_only_what_it_needs(tmp_path):
+    # --help: not even numpy; impedance: no scipy (its root finders are ultradrill_cli.roots),
+    # no HDF5 with --no-save, no numba, no pint once the unit cache is warm; drill: numba
+    # only for its compiled kernels, nothing of plotting, HDF5 or the cluster
+    env = {"UDRILL_CACHE_DIR": str(tmp_path)}
+    _command_loads("impedance --no-save --json", env)  # warms the unit cache
+    for args, needed in NEEDED.items():
+        loaded = set(_command_loads(args, env))
+        assert loaded <= needed, f"udrill {args} loads {sorted(loaded - needed)}"
