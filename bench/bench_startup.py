@@ -9,7 +9,12 @@ Not a test: nothing here asserts. Below the targets, the libraries that set them
 (no target): ``scipy.optimize`` (the transducer's root finders, on every impedance and drill
 run) and ``numba`` (the drill's compiled free-mass kernel, loaded from numba's cache).
 
-``python bench/bench_startup.py [ROUNDS]`` (default 7).
+The package's bytecode is written first (``compileall``), as installing it does: a run
+measures what an installed ``udrill`` costs. ``--source`` leaves it as it is (with
+``PYTHONDONTWRITEBYTECODE=1`` and an editable install, every module of the package is then
+compiled from source at every start).
+
+``python bench/bench_startup.py [ROUNDS] [--source]`` (default 7 rounds).
 """
 
 from __future__ import annotations
@@ -33,6 +38,10 @@ CASES = [
 PARTS = [
     ("import numpy, scipy.optimize", [PY, "-c", "import numpy, scipy.optimize"]),
     ("import numpy, numba", [PY, "-c", "import numpy, numba"]),
+    # numba's compiler starts at the first call of a compiled function (it loads scipy's
+    # BLAS wrappers, numba.np.arraymath), and one kernel is loaded from numba's cache
+    ("numba, one udrill kernel from cache",
+     [PY, "-c", "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25)"]),
 ]
 
 
@@ -46,7 +55,21 @@ def wall(argv: list[str]) -> float:
     return dt
 
 
-def main(rounds: int = 7) -> dict:
+def compile_package() -> None:
+    """Write the package's bytecode, as installing it does (pip compiles a wheel's modules).
+    An editable install run with ``PYTHONDONTWRITEBYTECODE=1`` has none and compiles every
+    module of the package from source at every start (0.1 s for ``drill``), which no user of
+    an installed udrill pays; ``--source`` measures that case."""
+    import compileall
+
+    import ultradrill_cli
+
+    compileall.compile_dir(os.path.dirname(ultradrill_cli.__file__), quiet=1)
+
+
+def main(rounds: int = 7, source: bool = False) -> dict:
+    if not source:
+        compile_package()
     for _, argv, _ in CASES:  # warm the OS file cache and numba's on-disk cache
         wall(argv)
     times: dict[str, list[float]] = {BASELINE[0]: [], **{name: [] for name, _, _ in CASES},
@@ -58,7 +81,8 @@ def main(rounds: int = 7) -> dict:
         for name, argv in PARTS:
             times[name].append(wall(argv))
     base = statistics.median(times[BASELINE[0]])
-    print(f"baseline {BASELINE[0]!r}: {base:.3f} s (median of {rounds})")
+    print(f"baseline {BASELINE[0]!r}: {base:.3f} s (median of {rounds}; udrill "
+          f"{'compiled from source' if source else 'from its bytecode'})")
     out = {}
     for name, _, target in CASES:
         t = statistics.median(times[name])
@@ -73,4 +97,5 @@ def main(rounds: int = 7) -> dict:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 7)
+    args = [a for a in sys.argv[1:] if a != "--source"]
+    main(int(args[0]) if args else 7, source="--source" in sys.argv[1:])

@@ -83,3 +83,15 @@ def test_a_command_loads_only_what_it_needs(tmp_path):
     for args, needed in NEEDED.items():
         loaded = set(_command_loads(args, env))
         assert loaded <= needed, f"udrill {args} loads {sorted(loaded - needed)}"
+
+
+def test_a_finished_command_leaves_its_objects_frozen_for_the_exit():
+    # the interpreter's last collections skip them (numba's compiler state: 0.15 s)
+    probe = ("import atexit, gc, runpy, sys\n"
+             "atexit.register(lambda: print('FROZEN', gc.get_freeze_count(), file=sys.stderr))\n"
+             "sys.argv = ['udrill', '--version']\n"
+             "runpy.run_module('ultradrill_cli', run_name='__main__')\n")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.startswith("udrill ")
+    frozen = [x for x in out.stderr.splitlines() if x.startswith("FROZEN ")]
+    assert frozen and int(frozen[-1].split()[1]) > 1000

@@ -9,6 +9,7 @@ failure, 2 bad config or usage, 3 some sweep cases failed, 130 interrupted.
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 from typing import Annotated
@@ -72,3 +73,8 @@ def entry() -> None:
         # the command is over (its result written or refused): a Ctrl-C while the interpreter
         # shuts down (joining the workers' threads) changes nothing and prints no traceback
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # and nothing it leaves needs collecting: the process's exit frees it. Frozen, the
+        # objects left are not traversed again by the interpreter's last garbage collections
+        # (numba's compiler state alone took them 0.15 s after a drill, docs/benchmarks.md);
+        # atexit handlers still run, and objects are still freed by reference counting
+        gc.freeze()
