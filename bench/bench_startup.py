@@ -6,8 +6,10 @@ each over the median of the baseline measured in the same run (the machines are 
 noisy: absolute times drift, ratios much less). Targets (issue 15): ``--help`` within 2x,
 ``impedance --no-save --json`` within 4x, a one-rock ``drill --no-save --json`` within 6x.
 Not a test: nothing here asserts. Below the targets, the libraries that set them, as ratios too
-(no target): ``scipy.optimize`` (the transducer's root finders, on every impedance and drill
-run) and ``numba`` (the drill's compiled free-mass kernel, loaded from numba's cache).
+(no target): ``scipy.optimize`` (what the transducer's root finders cost before they became
+udrill's own, ``ultradrill_cli.roots``: no command of the three imports it now), ``numba``
+alone, and numba with its compiler started and one udrill kernel loaded from numba's cache
+(what the first compiled call of a drill costs, before any of the drill's own work).
 
 The package's bytecode is written first (``compileall``), as installing it does: a run
 measures what an installed ``udrill`` costs. ``--source`` leaves it as it is (with
@@ -41,7 +43,8 @@ PARTS = [
     # numba's compiler starts at the first call of a compiled function (it loads scipy's
     # BLAS wrappers, numba.np.arraymath), and one kernel is loaded from numba's cache
     ("numba, one udrill kernel from cache",
-     [PY, "-c", "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25)"]),
+     [PY, "-c", "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25); "
+      "import gc; gc.freeze()"]),  # frozen for the exit, as udrill's entry point does
 ]
 
 
