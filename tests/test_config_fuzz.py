@@ -76,6 +76,8 @@ def apply(data, edit):
         value = parent[key]
     except (KeyError, IndexError, TypeError):
         return  # an earlier edit removed it
+    if not isinstance(parent, (dict, list)):
+        return  # an earlier edit replaced its parent by a scalar ("abc"[2] is not a place)
     if op == "drop":
         del parent[key]
     elif op == "rename" and isinstance(parent, dict):
