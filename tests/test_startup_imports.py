@@ -85,13 +85,19 @@ def test_a_command_loads_only_what_it_needs(tmp_path):
         assert loaded <= needed, f"udrill {args} loads {sorted(loaded - needed)}"
 
 
-def test_a_finished_command_leaves_its_objects_frozen_for_the_exit():
-    # the interpreter's last collections skip them (numba's compiler state: 0.15 s)
+def test_a_udrill_process_collects_less_often_and_leaves_its_objects_frozen_for_the_exit():
+    # young collections every GC_YOUNG_THRESHOLD allocations (the start's long-lived objects
+    # traversed less often); the interpreter's last collections skip what a finished command
+    # leaves (numba's compiler state: 0.15 s)
+    from ultradrill_cli.cli import GC_YOUNG_THRESHOLD
+
     probe = ("import atexit, gc, runpy, sys\n"
-             "atexit.register(lambda: print('FROZEN', gc.get_freeze_count(), file=sys.stderr))\n"
+             "atexit.register(lambda: print('FROZEN', gc.get_freeze_count(), "
+             "gc.get_threshold()[0], file=sys.stderr))\n"
              "sys.argv = ['udrill', '--version']\n"
              "runpy.run_module('ultradrill_cli', run_name='__main__')\n")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.startswith("udrill ")
     frozen = [x for x in out.stderr.splitlines() if x.startswith("FROZEN ")]
     assert frozen and int(frozen[-1].split()[1]) > 1000
+    assert int(frozen[-1].split()[2]) == GC_YOUNG_THRESHOLD > 700

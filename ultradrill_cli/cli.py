@@ -63,7 +63,16 @@ def main(
     """udrill: design exploration for piezoelectric ultrasonic percussive drills."""
 
 
+#: the youngest generation's collection threshold in a udrill process (Python's default: 700)
+GC_YOUNG_THRESHOLD = 20_000
+
+
 def entry() -> None:
+    # A command's start builds hundreds of thousands of objects that live as long as the
+    # process (pydantic's validators, numba's typing registries) and next to no garbage
+    # cycles: collecting every 700 allocations traversed them some 300 times in the start of a
+    # drill (0.09 s, docs/benchmarks.md). Cycles are still collected, every 20,000.
+    gc.set_threshold(GC_YOUNG_THRESHOLD, *gc.get_threshold()[1:])
     try:
         app()
     except KeyboardInterrupt:
