@@ -6,7 +6,8 @@ them. The names carry their units like summary figures do (``units.figure_unit``
 Requirements and tune targets name computed figures only: ``refusal`` says why a name that
 points at a paper value is refused and which computed figure to use instead.
 
-It imports nothing else of the package, so any module may use it.
+It imports nothing else of the package but the reader of its data files
+(:mod:`ultradrill_cli.packaged`), so any module may use it.
 """
 
 from __future__ import annotations
