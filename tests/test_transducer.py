@@ -509,3 +509,13 @@ def test_new_horn_shapes_in_the_config_and_on_the_command_line():
                    f"transducer.horn[1].shape={shape}")
         assert r.returncode == 0, r.stderr
         assert '"resonance_hz"' in r.stdout
+
+
+def test_the_distinct_sorted_frequencies_are_np_uniques():
+    rng = np.random.default_rng(15)
+    for n in (0, 1, 2, 50, 2001):
+        f = np.round(rng.uniform(14e3, 18.5e3, n), 1)
+        f = np.concatenate([f, f[: n // 3], [-0.0, 0.0] if n > 1 else []])
+        got = T._distinct_sorted(f)
+        assert got.dtype == np.unique(f).dtype
+        assert np.array_equal(got, np.unique(f))

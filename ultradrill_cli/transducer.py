@@ -697,8 +697,9 @@ def _value_and_slope(model: Model, f: float, kind: str):
 
 
 def _distinct_sorted(f: np.ndarray) -> np.ndarray:
-    """The finite values of ``f`` sorted, each once: ``np.unique(f)`` without the import of
-    ``numpy.ma`` that np.unique makes (a fifth of the impedance command's own run time)."""
+    """The values of ``f`` (no NaN among them) sorted, each once: ``np.unique(f)`` without the
+    import of ``numpy.ma`` that np.unique makes (a fifth of the impedance command's own run
+    time)."""
     f = np.sort(f)
     keep = np.ones(f.shape, dtype=bool)
     keep[1:] = f[1:] != f[:-1]
