@@ -45,10 +45,12 @@ PARTS = [
     ("import numpy, scipy.optimize", [PY, "-c", "import numpy, scipy.optimize"]),
     ("import numpy, numba", [PY, "-c", "import numpy, numba"]),
     # numba's compiler starts at the first call of a compiled function (it loads scipy's
-    # BLAS wrappers, numba.np.arraymath), and one kernel is loaded from numba's cache
+    # BLAS wrappers, numba.np.arraymath), and one kernel is loaded from numba's cache; with
+    # the garbage collector set as udrill's entry point sets it (cli.entry)
     ("numba, one udrill kernel from cache",
-     [PY, "-c", "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25); "
-      "import gc; gc.freeze()"]),  # frozen for the exit, as udrill's entry point does
+     [PY, "-c", "import gc; gc.set_threshold(20_000, *gc.get_threshold()[1:]); "
+      "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25); "
+      "gc.freeze()"]),
 ]
 
 
