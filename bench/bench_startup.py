@@ -16,9 +16,10 @@ measures what an installed ``udrill`` costs. ``--source`` leaves it as it is (wi
 ``PYTHONDONTWRITEBYTECODE=1`` and an editable install, every module of the package is then
 compiled from source at every start).
 
-Last measured (issue 15, docs/benchmarks.md; 2 shared cores, medians of 3 runs of 7 rounds):
-``--help`` 1.55x, ``impedance`` 2.57x, ``drill`` 6.97x, of which numba's start with one kernel
-5.26x (with ``--source``: 1.07x, 2.49x, 6.02x, 4.15x).
+Last measured (issue 15, docs/benchmarks.md; 2 shared cores at load 0.8-1.8, medians of 3
+runs of 7 rounds): ``--help`` 1.58x, ``impedance`` 3.24x, ``drill`` 8.42x, numba's start with
+one kernel 5.77x (``--source``: 1.54x, 3.33x, 8.44x, 5.12x); at load 1.4-3.2, 1.55x, 2.57x
+and 6.97x.
 
 ``python bench/bench_startup.py [ROUNDS] [--source]`` (default 7 rounds).
 """
