@@ -91,7 +91,7 @@ def test_rod_kernel_choice():
 @pytest.mark.parametrize("coefs", [(0.3, -1.0, 0.2), (0.05, -0.4, 0.0, 0.3, -0.01),
                                    (1e-3, -2.0, 1.5, -0.7, 0.2, -0.05)])
 def test_event_roots_are_scipys_brentq(coefs):
-    """The rod's first root (sampling, then :func:`motion.brent_step`) is scipy's ``brentq``
+    """The rod's first root (sampling, then :func:`roots.brent_root_step`) is scipy's ``brentq``
     at the tolerances the rod used, to the last bit."""
     from numpy.polynomial import chebyshev as cheb
     from scipy.optimize import brentq
@@ -110,7 +110,8 @@ def test_event_roots_are_scipys_brentq(coefs):
 
 
 def test_brent_step_is_the_event_solvers_brent():
-    """:func:`motion.brent` is :func:`motion.brent_step` driven over a motion row."""
+    """:func:`motion.brent` (:func:`roots.brent_root_step` driven over a motion row) is
+    scipy's ``brentq`` on that row."""
     M = motion.row(0.4, -1.0, 0.1, sins=((0.05, 30.0, 0.3),))
     a, b = 0.0, 1.0
     ref = brentq_row(M, a, b)

@@ -9,6 +9,7 @@ failure, 2 bad config or usage, 3 some sweep cases failed, 130 interrupted.
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 from typing import Annotated
@@ -62,7 +63,16 @@ def main(
     """udrill: design exploration for piezoelectric ultrasonic percussive drills."""
 
 
+#: the youngest generation's collection threshold in a udrill process (Python's default: 700)
+GC_YOUNG_THRESHOLD = 20_000
+
+
 def entry() -> None:
+    # A command's start builds hundreds of thousands of objects that live as long as the
+    # process (pydantic's validators, numba's typing registries) and next to no garbage
+    # cycles: collecting every 700 allocations traversed them some 300 times in the start of a
+    # drill (0.09 s, docs/benchmarks.md). Cycles are still collected, every 20,000.
+    gc.set_threshold(GC_YOUNG_THRESHOLD, *gc.get_threshold()[1:])
     try:
         app()
     except KeyboardInterrupt:
@@ -72,3 +82,8 @@ def entry() -> None:
         # the command is over (its result written or refused): a Ctrl-C while the interpreter
         # shuts down (joining the workers' threads) changes nothing and prints no traceback
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # and nothing it leaves needs collecting: the process's exit frees it. Frozen, the
+        # objects left are not traversed again by the interpreter's last garbage collections
+        # (numba's compiler state alone took them 0.15 s after a drill, docs/benchmarks.md);
+        # atexit handlers still run, and objects are still freed by reference counting
+        gc.freeze()

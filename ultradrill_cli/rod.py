@@ -60,7 +60,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
 from .jit import compiling, njit, python_twin
-from .motion import BR_FCUR, BR_XCUR, BRENT_SIZE, brent_start, brent_step
+from .motion import brent_root_step
 from .rock import envelope_force, episode_dissipation, permanent_penetration
 
 MESSAGES = {
@@ -435,7 +435,7 @@ def _foot_event(ep, st, kind):
 def _first_root(ec, r, h, tiny, xs):
     """First local time in ``(0, h]`` where the interpolant (row ``r`` of ``ec``) falls below
     ``-tiny`` (its value at 0 being >= -tiny), at its crossing of 0; -1 if it does not.
-    Sampled at the points ``xs``, then Brent's method (:func:`motion.brent_step`) on the
+    Sampled at the points ``xs``, then Brent's method (:func:`roots.brent_root_step`) on the
     first sign change: a dip below 0 between two samples is missed (not certified)."""
     prev = cheb_row(ec, r, xs[0])
     for i in range(1, xs.shape[0]):
@@ -443,13 +443,15 @@ def _first_root(ec, r, h, tiny, xs):
         if val < -tiny:
             if prev <= 0.0:
                 return 0.5 * h * (xs[i - 1] + 1.0)
-            brent = np.empty(BRENT_SIZE)
-            brent_start(brent, xs[i - 1], xs[i], prev, val, BRENT_TOL, BRENT_TOL)
+            xpre, fpre, xcur, fcur = xs[i - 1], prev, xs[i], val
+            xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
             for _ in range(100):
-                if brent_step(brent):
+                done, xpre, fpre, xcur, xblk, fblk, spre, scur = brent_root_step(
+                    xpre, fpre, xcur, fcur, xblk, fblk, spre, scur, BRENT_TOL, BRENT_TOL)
+                if done:
                     break
-                brent[BR_FCUR] = cheb_row(ec, r, brent[BR_XCUR])
-            return 0.5 * h * (brent[BR_XCUR] + 1.0)
+                fcur = cheb_row(ec, r, xcur)
+            return 0.5 * h * (xcur + 1.0)
         prev = val
     return -1.0
 
