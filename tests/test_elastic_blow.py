@@ -238,3 +238,22 @@ def test_the_blow_against_a_lumped_chain():
     # value at 1000: the chain's own first-order error, shrinking towards the rod solver
     assert errs[1].max() < 1e-2, errs
     assert np.all(errs[1] < 0.7 * errs[0]), errs
+
+
+def test_a_stem_arriving_on_its_own_meets_the_rock_with_its_plateau():
+    """``udrill contact`` with the stem's speed given: the elastic stem arriving at v on the
+    rock's spring (no block) loads it as N = Z v (1 - exp(-k2 t / Z)) until the release wave
+    comes back from the free top at 2 L/c (M42): the peak is that force at 2 L/c, to 1e-9 --
+    against the rigid stem's v sqrt(M k2), 2.5 times more; the table says both arrive alone."""
+    cfg, _ = load_config(None, ["simulation.contact.velocity=1.0"])
+    s = contact.analyze(cfg).summary()
+    rod = contact.stem_rod(cfg)
+    k1, k2, f_c = blow_law(cfg)
+    z, tau = rod.impedance, rod.transit_time
+    assert z * 1.0 < f_c                              # elastic all along
+    assert s["elastic_stem_peak_force_n"] == pytest.approx(
+        z * (1 - math.exp(-k2 * 2 * tau / z)), rel=1e-9)
+    assert s["peak_force_n"] == pytest.approx(math.sqrt(cfg.stem.mass_kg * k2), rel=1e-9)
+    assert "elastic_stem_top_contacts" not in s
+    res = udrill("contact", "--no-save", "--set", "simulation.contact.velocity=1.0")
+    assert res.returncode == 0 and "both stems arrive on their own" in res.stdout

@@ -837,11 +837,14 @@ def blow_figure(data: GroupData) -> Figure:
     if f_c and f_c < 1.5 * max(np.max(a["blow_force"]), e.get("peak_force_n", 0.0)):
         ax.axhline(f_c, color="k", lw=0.8, ls="-.", gid="threshold",
                    label=f"crushing threshold {f_c:.0f} N")
-    ax.set_xlabel(label("time from the block's arrival", "µs"))
+    ax.set_xlabel(label("time from the block's arrival" if "top_contacts" in e or not e
+                        else "time from the stem's arrival", "µs"))
     ax.set_ylabel(label("force", "N"))
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
-    ax.set_title(f"one blow on {s.get('rock', '?')}: rigid against elastic stem", fontsize=10)
+    ax.set_title(f"one blow on {s.get('rock', '?')}: "
+                 + ("rigid against elastic stem" if "elastic_time" in a else "rigid stem"),
+                 fontsize=10)
     fig.suptitle(_run_title(data), fontsize=9, color="0.4")
     fig.tight_layout()
     return fig

@@ -385,8 +385,9 @@ def blow_table(summary: dict, console) -> None:
                       _unit(key_e))
     table.caption = (f"elastic: impedance {fmt(e.get('impedance_n_s_m'))} N s/m, "
                      f"transit L/c {fmt(e.get('transit_time_s'))} s, energy balance "
-                     f"{e['energy_balance_error']:.1e}; rigid: eq. 14, then the rigid stem on "
-                     "the rock")
+                     f"{e['energy_balance_error']:.1e}; "
+                     + ("rigid: eq. 14, then the rigid stem on the rock" if "top_contacts" in e
+                        else "both stems arrive on their own at the rock"))
     console.print(table)
 
 
