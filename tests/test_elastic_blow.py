@@ -257,3 +257,25 @@ def test_a_stem_arriving_on_its_own_meets_the_rock_with_its_plateau():
     assert "elastic_stem_top_contacts" not in s
     res = udrill("contact", "--no-save", "--set", "simulation.contact.velocity=1.0")
     assert res.returncode == 0 and "both stems arrive on their own" in res.stdout
+
+
+def test_a_run_too_short_for_the_blow_is_lengthened():
+    """A run that ends while block and stem or stem and rock still touch is doubled until they
+    have let go. The block behind a soft contact spring (2e4 N/m: pi sqrt(m / kc) = 1.6 ms of
+    contact) outlasts the default run's 60 transits (1.2 ms); its blow is then that of a run
+    long enough from the start."""
+    m, v, kc = 0.005, 1.0, 2e4
+    tau = STEEL.transit_time
+    first = R.solve(R.RodParams(STEEL, R.Top(kind="mass", mass=m, velocity=v,
+                                             contact_stiffness=kc),
+                                R.Foot(kind="rock", k1=K1, k2=K2, threshold=1e9),
+                                duration=R.BLOW_TRANSITS * tau))
+    assert R._still_touching(list(zip(first.event_where, first.event_kind, first.event_t,
+                                      first.event_value)), True)
+    grown = R.block_blow(STEEL, m, v, K1, K2, threshold=1e9, contact_stiffness=kc)
+    assert grown.duration_s >= 2 * R.BLOW_TRANSITS * tau * (1 - 1e-9)
+    long = R.block_blow(STEEL, m, v, K1, K2, threshold=1e9, contact_stiffness=kc,
+                        transits=8 * R.BLOW_TRANSITS)
+    for name in ("peak_force_n", "contact_time_s", "block_velocity_after_m_s",
+                 "stem_velocity_m_s"):
+        assert getattr(grown, name) == pytest.approx(getattr(long, name), rel=1e-9), name

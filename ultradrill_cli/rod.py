@@ -52,7 +52,7 @@ Ends:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -1196,6 +1196,21 @@ BLOW_TRANSITS = 60
 the block has left and the rock released well before (the first release comes after 2-4)."""
 
 
+BLOW_EXTENSIONS = 4
+"""How many times :func:`block_blow` doubles its run when block and stem, or stem and rock,
+still touch at its end."""
+
+
+def _still_touching(events, has_block: bool) -> bool:
+    """Whether, at the end of a blow's run, the block still touches the stem's top or the foot
+    the rock (both start in contact; each contact event reopens one, each separation or release
+    closes it)."""
+    def open_at_end(where, closing):
+        n_open = 1 + sum(1 for w, k, _, _ in events if w == where and k == "contact")
+        return n_open > sum(1 for w, k, _, _ in events if w == where and k == closing)
+    return open_at_end("foot", "release") or (has_block and open_at_end("top", "separation"))
+
+
 def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2: float,
                threshold: float = 0.0, contact_stiffness: float = math.inf,
                stem_velocity: float = 0.0, transits: int = BLOW_TRANSITS,
@@ -1224,7 +1239,8 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
         The stem's own speed towards the rock at t = 0 (m/s; sign ignored).
     transits : int
         Length of the run in transit times (at least four half-periods of the rigid stem and
-        block on the crushing branch).
+        block on the crushing branch); doubled, up to ``BLOW_EXTENSIONS`` times, while block
+        and stem or stem and rock still touch at its end.
     nodes : int
         Chebyshev nodes per piece.
     kernel : str
@@ -1248,10 +1264,16 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
     p = RodParams(rod, top, Foot(kind="rock", k1=k1, k2=k2, threshold=threshold, removal=True),
                   rod_velocity=v_stem, duration=duration, nodes=nodes,
                   sample_dt=duration / (50 * transits), kernel=kernel)
-    res = solve(p)
-    if res.status != 0:
-        raise RuntimeError(f"the elastic blow stopped: {res.message}")
-    events = list(zip(res.event_where, res.event_kind, res.event_t, res.event_value))
+    for _ in range(BLOW_EXTENSIONS + 1):
+        res = solve(p)
+        if res.status != 0:
+            raise RuntimeError(f"the elastic blow stopped: {res.message}")
+        events = list(zip(res.event_where, res.event_kind, res.event_t, res.event_value))
+        if not _still_touching(events, has_block):
+            break
+        p = replace(p, duration=2 * p.duration)    # the figures "after the blow" are not final
+    else:
+        raise RuntimeError(f"the elastic blow was still in contact after {p.duration:.3g} s")
     releases = [t for w, k, t, _ in events if w == "foot" and k == "release"]
     t_rel = releases[0] if releases else float(res.t_win[-1])
     # the first contact episode: its largest force is at its last turning point on the
