@@ -41,22 +41,26 @@ CASES = [
     ("udrill drill --no-save --json (one rock)",
      [PY, "-m", "ultradrill_cli", "drill", "--no-save", "--json"], 6.0),
 ]
-#: what the commands above pay for a library, measured the same way (no target)
+#: what the commands above pay for a library, or would without the solver compiled ahead of
+#: time, measured the same way (no target): (name, argv, extra environment)
 PARTS = [
-    ("import numpy, scipy.optimize", [PY, "-c", "import numpy, scipy.optimize"]),
-    ("import numpy, numba", [PY, "-c", "import numpy, numba"]),
+    ("import numpy, scipy.optimize", [PY, "-c", "import numpy, scipy.optimize"], {}),
+    ("import numpy, numba", [PY, "-c", "import numpy, numba"], {}),
     # numba's compiler starts at the first call of a compiled function (it loads scipy's
     # BLAS wrappers, numba.np.arraymath), and one kernel is loaded from numba's cache; with
     # the garbage collector set as udrill's entry point sets it (cli.entry)
-    ("numba, one udrill kernel from cache",
+    ("numba, one udrill kernel from its cache",
      [PY, "-c", "import gc; gc.set_threshold(20_000, *gc.get_threshold()[1:]); "
-      "from ultradrill_cli.rock import punch_stiffness as f; f(1e-3, 5e10, 0.25); "
-      "gc.freeze()"]),
+      "from ultradrill_cli.rock import punch_stiffness as f; f.dispatcher()(1e-3, 5e10, 0.25); "
+      "gc.freeze()"], {}),
+    # the drill as it ran before ultradrill_cli.aot: numba's JIT, from numba's cache
+    ("drill, UDRILL_AOT=off (numba's JIT)",
+     [PY, "-m", "ultradrill_cli", "drill", "--no-save", "--json"], {"UDRILL_AOT": "off"}),
 ]
 
 
-def wall(argv: list[str]) -> float:
-    env = dict(os.environ, MPLBACKEND="Agg")
+def wall(argv: list[str], extra: dict | None = None) -> float:
+    env = dict(os.environ, MPLBACKEND="Agg", **(extra or {}))
     t0 = time.perf_counter()
     done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     dt = time.perf_counter() - t0
@@ -80,16 +84,20 @@ def compile_package() -> None:
 def main(rounds: int = 7, source: bool = False) -> dict:
     if not source:
         compile_package()
-    for _, argv, _ in CASES:  # warm the OS file cache and numba's on-disk cache
+    # warm the OS file cache and the compiled code on disk (the first drill builds the solver's
+    # module compiled ahead of time if it is missing; UDRILL_AOT=off fills numba's cache)
+    for _, argv, _ in CASES:
         wall(argv)
+    for _, argv, extra in PARTS:
+        wall(argv, extra)
     times: dict[str, list[float]] = {BASELINE[0]: [], **{name: [] for name, _, _ in CASES},
-                                     **{name: [] for name, _ in PARTS}}
+                                     **{name: [] for name, _, _ in PARTS}}
     for _ in range(rounds):
         times[BASELINE[0]].append(wall(BASELINE[1]))
         for name, argv, _ in CASES:
             times[name].append(wall(argv))
-        for name, argv in PARTS:
-            times[name].append(wall(argv))
+        for name, argv, extra in PARTS:
+            times[name].append(wall(argv, extra))
     base = statistics.median(times[BASELINE[0]])
     print(f"baseline {BASELINE[0]!r}: {base:.3f} s (median of {rounds}; udrill "
           f"{'compiled from source' if source else 'from its bytecode'})")
@@ -99,10 +107,10 @@ def main(rounds: int = 7, source: bool = False) -> dict:
         out[name] = t / base
         verdict = "within" if t / base <= target else "OVER"
         print(f"{name:42s} {t:6.3f} s  {t / base:5.2f}x  ({verdict} the {target:g}x target)")
-    for name, _ in PARTS:
+    for name, _, _ in PARTS:
         t = statistics.median(times[name])
         out[name] = t / base
-        print(f"{name:42s} {t:6.3f} s  {t / base:5.2f}x  (a part of the above)")
+        print(f"{name:42s} {t:6.3f} s  {t / base:5.2f}x  (no target: for comparison)")
     return out
 
 

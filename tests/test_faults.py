@@ -425,9 +425,11 @@ def _start_parallel_sweep(tmp_path, args=PARALLEL, chunks=2):
 def test_ctrl_c_during_a_sweep_exits_130_without_worker_tracebacks(tmp_path):
     # impact cases of a few seconds each: Ctrl-C while both workers are busy, which made
     # loky's manager thread die with a KeyError traceback
-    # (a minute simulated: about 2 s a case, so that the Ctrl-C lands while the workers run)
+    # (ten minutes simulated: about 1.5 s a case, so that the Ctrl-C lands while the workers
+    # run; a minute was 2 s a case while each worker still started numba, 0.15 s since the
+    # solver is compiled ahead of time)
     proc, out = _start_parallel_sweep(tmp_path, ["--param", "u0=10um:30um:12", "--jobs", "2",
-                                                 "--set", "simulation.impact.duration=60"],
+                                                 "--set", "simulation.impact.duration=600"],
                                       chunks=1)
     time.sleep(1.5)
     os.killpg(proc.pid, signal.SIGINT)  # a terminal's Ctrl-C reaches the whole group

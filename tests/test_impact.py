@@ -316,11 +316,14 @@ AGREEMENT_CASES = {
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba missing")
+@pytest.mark.parametrize("compiled", ["numba", "aot"])
 @pytest.mark.parametrize("case", sorted(AGREEMENT_CASES))
-def test_kernel_agrees_with_python(case):
+def test_kernel_agrees_with_python(case, compiled):
+    """numba's JIT and the module compiled ahead of time (ultradrill_cli.aot) against the same
+    source run uncompiled, event by event."""
     p = ImpactParams(**AGREEMENT_CASES[case])
     a = simulate(dataclasses.replace(p, kernel="python"))
-    b = simulate(dataclasses.replace(p, kernel="numba"))
+    b = simulate(dataclasses.replace(p, kernel=compiled))
     assert a.n_events > 0 or case == "rest_on_elastic_rock"
     assert (a.status, a.message, a.n_events, a.n_segments, a.n_zeno) == \
         (b.status, b.message, b.n_events, b.n_segments, b.n_zeno)

@@ -8,6 +8,11 @@ import os
 import subprocess
 import sys
 
+import pytest
+
+from ultradrill_cli import aot
+from ultradrill_cli.jit import compiling
+
 HEAVY = ("numpy", "scipy", "h5py", "pint", "numba", "matplotlib", "pydantic", "dask",
          "distributed", "joblib", "yaml")
 
@@ -51,7 +56,9 @@ NEEDED = {
     "impedance --no-save --json": {"numpy", "pydantic", "yaml"},
     # numba loads scipy's BLAS wrappers when its compiler starts (numba.np.arraymath), and
     # scipy loads numpy.ma
-    "drill --no-save --json": {"numpy", "pydantic", "yaml", "numba", "scipy", "numpy.ma"},
+    # the free-mass solver from its module compiled ahead of time (ultradrill_cli.aot): no
+    # numba, hence no scipy either
+    "drill --no-save --json": {"numpy", "pydantic", "yaml"},
 }
 #: finer: modules of the libraries above that these commands must not load either
 #: (Typer itself loads rich.markdown, pygments and rich.traceback to format --help: not ours)
@@ -80,9 +87,20 @@ def test_a_command_loads_only_what_it_needs(tmp_path):
     # only for its compiled kernels, nothing of plotting, HDF5 or the cluster
     env = {"UDRILL_CACHE_DIR": str(tmp_path)}
     _command_loads("impedance --no-save --json", env)  # warms the unit cache
+    if aot.enabled():
+        assert aot.ensure() is not None                 # built once (tests/test_aot.py)
     for args, needed in NEEDED.items():
         loaded = set(_command_loads(args, env))
         assert loaded <= needed, f"udrill {args} loads {sorted(loaded - needed)}"
+
+
+@pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
+def test_without_the_ahead_of_time_module_a_drill_starts_numba(tmp_path):
+    # UDRILL_AOT=off: numba's JIT as before (numba starts its compiler, which loads scipy's
+    # BLAS wrappers: numba.np.arraymath)
+    env = {"UDRILL_CACHE_DIR": str(tmp_path), "UDRILL_AOT": "off"}
+    loaded = set(_command_loads("drill --no-save --json", env))
+    assert {"numba", "scipy"} <= loaded
 
 
 def test_a_udrill_process_collects_less_often_and_leaves_its_objects_frozen_for_the_exit():

@@ -16,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-from . import __version__
+from . import __version__, aot
 from .commands import (
     batch,
     check,
@@ -73,6 +73,10 @@ def entry() -> None:
     # cycles: collecting every 700 allocations traversed them some 300 times in the start of a
     # drill (0.09 s, docs/benchmarks.md). Cycles are still collected, every 20,000.
     gc.set_threshold(GC_YOUNG_THRESHOLD, *gc.get_threshold()[1:])
+    # the free-mass solver's one-time ahead-of-time build (ultradrill_cli.aot) says so on a
+    # terminal: the first run of a command that needs it waits 10-80 s
+    if err.is_terminal:
+        aot.on_build = lambda note: err.print(f"udrill: {note}", style="dim")
     try:
         app()
     except KeyboardInterrupt:

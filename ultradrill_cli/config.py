@@ -460,7 +460,10 @@ class ImpactSettings(Strict):
         None, description="trajectory sample spacing; null: 1/(16 f); 0: events only")
     sample_window: Annotated[Time, Positive] = Field(
         0.05, description="trajectories are sampled over the first sample_window of the run")
-    kernel: Literal["auto", "python", "numba"] = "auto"
+    kernel: Literal["auto", "aot", "numba", "python"] = Field(
+        "auto", description="the free-mass solver's path: aot compiled ahead of time (built "
+        "once, no numba at run time), numba its JIT, python uncompiled, auto the first that "
+        "can run; all agree event by event")
     horn: Literal["prescribed", "oscillator"] = Field(
         "prescribed", description="prescribed: the tip vibrates as u0 cos(2 pi f t) whatever "
         "the impacts; oscillator: the tip is the transducer's working mode (BVD modal mass, "

@@ -57,12 +57,15 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
+from . import aot
 from . import impact_kernel as K
 from . import paper
 from .impact_laws import horn_impact, stem_impact
 from .jit import compiling, python_twin
 
 TWO_PI = 2.0 * math.pi
+KERNELS = ("auto", "aot", "numba", "python")
+"""The event solver's paths (:func:`kernel`)."""
 
 STATUS_OK = K.STATUS_OK
 STATUS_MAX_EVENTS = K.STATUS_MAX_EVENTS
@@ -211,9 +214,10 @@ class ImpactParams:
     horn_qdot0: Optional[float] = None
     """Oscillator horn: initial modal velocity q' (m/s); None: the steady forced response."""
     kernel: str = "auto"
-    """The event solver :mod:`ultradrill_cli.impact_kernel`: "numba" compiled (needs numba,
-    else ``ValueError``), "python" the very same functions uncompiled, "auto" compiled when
-    numba can be imported.  Both paths are tested to agree event by event."""
+    """The event solver :mod:`ultradrill_cli.impact_kernel` (:func:`kernel`): "aot" compiled
+    ahead of time, "numba" numba's JIT (both need numba, else ``ValueError``), "python" the very
+    same functions uncompiled, "auto" the first of these that can run.  All paths are tested to
+    agree event by event."""
 
     def oscillator_start(self) -> tuple[float, float]:
         """(q, q') of the oscillator horn at t0: ``horn_q0``, ``horn_qdot0``, or where both are
@@ -236,8 +240,9 @@ class ImpactParams:
         """Raise ``ValueError`` for parameters that do not describe a valid case."""
         if self.mode not in ("paper", "rock"):
             raise ValueError(f"mode must be 'paper' or 'rock', got {self.mode!r}")
-        if self.kernel not in ("auto", "python", "numba"):
-            raise ValueError(f"kernel must be 'auto', 'python' or 'numba', got {self.kernel!r}")
+        if self.kernel not in KERNELS:
+            raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, "
+                             f"got {self.kernel!r}")
         if self.horn not in ("prescribed", "oscillator"):
             raise ValueError(f"horn must be 'prescribed' or 'oscillator', got {self.horn!r}")
         if self.horn == "oscillator":
@@ -470,14 +475,28 @@ class ImpactResult:
 # the driver
 # ----------------------------------------------------------------------------------------------
 def kernel(name: str = "auto"):
-    """The event solver's ``run_chunk``: compiled (``"numba"``; ``"auto"`` when numba can be
-    imported) or the very same functions uncompiled (``"python"``)."""
-    if name not in ("auto", "python", "numba"):
-        raise ValueError(f"kernel must be 'auto', 'python' or 'numba', got {name!r}")
-    if name == "numba" and not compiling():
-        raise ValueError("kernel='numba' needs numba, which cannot be imported or is disabled "
+    """The event solver's ``run_chunk``.
+
+    ``"aot"``: compiled ahead of time (:mod:`ultradrill_cli.aot`, built on first use; no numba at
+    run time); ``"numba"``: numba's JIT (compiled on first call, then from numba's cache);
+    ``"python"``: the very same functions uncompiled; ``"auto"``: ahead of time when it can be
+    built, else the JIT when numba can be imported, else Python."""
+    if name not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {name!r}")
+    if name in ("numba", "aot") and not compiling():
+        raise ValueError(f"kernel={name!r} needs numba, which cannot be imported or is disabled "
                          "(NUMBA_DISABLE_JIT); install numba, or use kernel='python' or 'auto'")
-    return python_twin(K.run_chunk) if name == "python" else K.run_chunk
+    if name == "python" or not compiling():
+        return python_twin(K.run_chunk)
+    if name == "numba":
+        return K.run_chunk.dispatcher()
+    module = aot.ensure() if aot.enabled() else None
+    if module is not None:
+        return module.run_chunk
+    if name == "aot":
+        raise ValueError("kernel='aot': the free-mass solver could not be compiled ahead of time "
+                         f"({aot.failure() or 'UDRILL_AOT=off'}); use kernel='numba' or 'auto'")
+    return K.run_chunk.dispatcher()
 
 
 def _initial_arrays(p: ImpactParams):

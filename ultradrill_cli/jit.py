@@ -1,18 +1,29 @@
-"""One source, compiled or not: the ``njit`` shim of the event solver.
+"""One source, compiled or not: the ``njit`` shim of the event solver and the rod.
 
 The free-mass solver (:mod:`ultradrill_cli.motion`, :mod:`ultradrill_cli.impact_laws`,
-:mod:`ultradrill_cli.rock`, :mod:`ultradrill_cli.impact_kernel`) is written once, as plain
-functions over floats and numpy arrays that numba's nopython mode accepts.
+:mod:`ultradrill_cli.rock`, :mod:`ultradrill_cli.impact_kernel`) and the rod
+(:mod:`ultradrill_cli.rod`) are written once, as plain functions over floats and numpy arrays
+that numba's nopython mode accepts.
 
-* :func:`njit` compiles a function with ``numba.njit(cache=True)`` when numba is installed, and
-  returns it unchanged otherwise.  numba's own ``NUMBA_DISABLE_JIT=1`` also leaves it as Python.
-* :func:`python_twin` gives, for a compiled function, the *same* function run uncompiled: its
-  code object with a copy of its module's globals in which every compiled function is replaced
-  by its own twin, so that nothing it calls is compiled either.  ``kernel="python"`` runs this
-  path in the same process as the compiled one, which is how the two are compared event by
-  event.  Without numba, the twin of a function is the function itself.
+* :func:`njit` marks a function for compilation.  When numba is installed (and
+  ``NUMBA_DISABLE_JIT`` is not set) it returns a :class:`Compiled` handle, which imports numba
+  only when it is first called: importing the solvers costs nothing of numba's start (about
+  0.6 s: its import and its compiler's first call, docs/benchmarks.md).  Otherwise it returns the
+  function unchanged.
+* The handle runs the function ahead-of-time compiled when :mod:`ultradrill_cli.aot` has loaded
+  a compiled module that exports it (the event solver's entry points: no numba at run time), and
+  otherwise through ``numba.njit(cache=True)`` (compiled on first call, then loaded from numba's
+  cache on disk).
+* The compiled world has its own copy of each module's globals in which every handle is
+  replaced by its numba dispatcher (what numba resolves when it compiles a caller); the
+  module's own names keep the handles, so Python callers always go through :meth:`Compiled.__call__`.
+* :func:`python_twin` gives, for a handle, the *same* function run uncompiled: its code object
+  with a copy of its module's globals in which every handle is replaced by its own twin, so that
+  nothing it calls is compiled either.  ``kernel="python"`` runs this path in the same process
+  as the compiled ones, which is how they are compared event by event.  Without numba, the twin
+  of a function is the function itself.
 
-There is no second implementation to keep in step: both paths execute the same statements.
+There is no second implementation to keep in step: every path executes the same statements.
 """
 
 from __future__ import annotations
@@ -24,53 +35,112 @@ import types
 HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 """numba can be imported (whether or not ``NUMBA_DISABLE_JIT`` is set)."""
 
-_PY = {}        # compiled dispatcher -> the Python function it was made from
-_TWINS = {}     # compiled dispatcher -> its uncompiled twin
-_GLOBALS = {}   # id(module globals) -> the twin globals of that module
-
 
 def compiling() -> bool:
     """True when :func:`njit` really compiles (numba installed, JIT not disabled)."""
     return HAVE_NUMBA and os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
 
 
+class Compiled:
+    """A function marked by :func:`njit`: called from Python, it runs compiled (ahead of time
+    when :attr:`aot` is set, else numba's dispatcher, made at the first call)."""
+
+    def __init__(self, fn):
+        self.py = fn
+        """The Python function (the one source)."""
+        self.aot = None
+        """The same function compiled ahead of time (set by :mod:`ultradrill_cli.aot`)."""
+        self._dispatcher = None
+        self.__name__ = fn.__name__
+        self.__qualname__ = fn.__qualname__
+        self.__module__ = fn.__module__
+        self.__doc__ = fn.__doc__
+        self.__wrapped__ = fn
+
+    def __call__(self, *args):
+        if self.aot is None and self._dispatcher is None and _loader is not None:
+            _loader()                    # once per process: the built module, if there is one
+        if self.aot is not None:
+            return self.aot(*args)
+        return self.dispatcher()(*args)
+
+    def dispatcher(self):
+        """numba's dispatcher of the function (imports numba on first use)."""
+        if self._dispatcher is None:
+            self._dispatcher = _dispatcher(self)
+        return self._dispatcher
+
+    def __repr__(self):
+        return f"<compiled {self.__module__}.{self.__qualname__}>"
+
+
+_loader = None
+
+
+def set_loader(load) -> None:
+    """Register :func:`ultradrill_cli.aot.load`, which a handle calls (once: it memoises)
+    before its first call falls back to numba's JIT."""
+    global _loader
+    _loader = load
+
+
+_COMPILED_GLOBALS = {}  # id(module globals) -> the module's globals as the compiled world sees them
+_TWINS = {}             # Compiled -> its uncompiled twin
+_TWIN_GLOBALS = {}      # id(module globals) -> the twin globals of that module
+
+
 def njit(fn):
-    """Compile ``fn`` with numba (nopython, cached on disk) when it can be; else return it."""
+    """Mark ``fn`` for compilation with numba (nopython, cached on disk) when it can be; else
+    return it."""
     if not compiling():
         return fn
+    return Compiled(fn)
+
+
+def _derived_globals(py, store):
+    """A copy of ``py``'s module globals, one per module (the caller replaces its
+    :class:`Compiled` values with :func:`_fill` once its own entry is made: the functions of a
+    module refer to each other); True when the copy is new."""
+    key = id(py.__globals__)
+    if key in store:
+        return store[key], False
+    glb = dict(py.__globals__)
+    store[key] = glb
+    return glb, True
+
+
+def _fill(glb, source, convert):
+    """Replace in ``glb`` every :class:`Compiled` value of ``source`` by ``convert(value)``."""
+    for name, value in source.items():
+        if isinstance(value, Compiled):
+            glb[name] = convert(value)
+
+
+def _dispatcher(handle: Compiled):
     import numba
 
-    dispatcher = numba.njit(cache=True)(fn)
-    _PY[dispatcher] = fn
-    return dispatcher
-
-
-def _hashable(value) -> bool:
-    try:
-        hash(value)
-    except TypeError:
-        return False
-    return True
+    py = handle.py
+    glb, fresh = _derived_globals(py, _COMPILED_GLOBALS)
+    fn = types.FunctionType(py.__code__, glb, py.__name__, py.__defaults__, py.__closure__)
+    fn.__qualname__, fn.__doc__, fn.__module__ = py.__qualname__, py.__doc__, py.__module__
+    handle._dispatcher = numba.njit(cache=True)(fn)   # before filling: mutual references
+    if fresh:
+        _fill(glb, py.__globals__, lambda h: h.dispatcher())
+    return handle._dispatcher
 
 
 def python_twin(fn):
     """The uncompiled twin of a function made by :func:`njit` (the function itself when it was
     not compiled)."""
-    if not (_hashable(fn) and fn in _PY):
+    if not isinstance(fn, Compiled):
         return fn
     if fn in _TWINS:
         return _TWINS[fn]
-    py = _PY[fn]
-    key = id(py.__globals__)
-    fill = key not in _GLOBALS
-    if fill:
-        _GLOBALS[key] = dict(py.__globals__)
-    glb = _GLOBALS[key]
+    py = fn.py
+    glb, fresh = _derived_globals(py, _TWIN_GLOBALS)
     twin = types.FunctionType(py.__code__, glb, py.__name__, py.__defaults__, py.__closure__)
     twin.__doc__ = py.__doc__
     _TWINS[fn] = twin            # before filling: the functions of a module call each other
-    if fill:
-        for name, value in py.__globals__.items():
-            if _hashable(value) and value in _PY:
-                glb[name] = python_twin(value)
+    if fresh:
+        _fill(glb, py.__globals__, python_twin)
     return twin
