@@ -57,9 +57,8 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from . import aot
+from . import aot, paper
 from . import impact_kernel as K
-from . import paper
 from .impact_laws import horn_impact, stem_impact
 from .jit import compiling, python_twin
 

@@ -16,7 +16,8 @@ that numba's nopython mode accepts.
   cache on disk).
 * The compiled world has its own copy of each module's globals in which every handle is
   replaced by its numba dispatcher (what numba resolves when it compiles a caller); the
-  module's own names keep the handles, so Python callers always go through :meth:`Compiled.__call__`.
+  module's own names keep the handles, so Python callers always go through
+  :meth:`Compiled.__call__`.
 * :func:`python_twin` gives, for a handle, the *same* function run uncompiled: its code object
   with a copy of its module's globals in which every handle is replaced by its own twin, so that
   nothing it calls is compiled either.  ``kernel="python"`` runs this path in the same process
