@@ -8,18 +8,19 @@ noisy: absolute times drift, ratios much less). Targets (issue 15): ``--help`` w
 Not a test: nothing here asserts. Below the targets, the libraries that set them, as ratios too
 (no target): ``scipy.optimize`` (what the transducer's root finders cost before they became
 udrill's own, ``ultradrill_cli.roots``: no command of the three imports it now), ``numba``
-alone, and numba with its compiler started and one udrill kernel loaded from numba's cache
-(what the first compiled call of a drill costs, before any of the drill's own work).
+alone, numba with its compiler started and one udrill kernel loaded from numba's cache (what
+the first JIT-compiled call costs), and the drill with ``UDRILL_AOT=off`` (numba's JIT instead
+of the module compiled ahead of time, :mod:`ultradrill_cli.aot`).
 
 The package's bytecode is written first (``compileall``), as installing it does: a run
 measures what an installed ``udrill`` costs. ``--source`` leaves it as it is (with
 ``PYTHONDONTWRITEBYTECODE=1`` and an editable install, every module of the package is then
 compiled from source at every start).
 
-Last measured (issue 15, docs/benchmarks.md; 2 shared cores at load 0.8-1.8, medians of 3
-runs of 7 rounds): ``--help`` 1.58x, ``impedance`` 3.24x, ``drill`` 8.42x, numba's start with
-one kernel 5.77x (``--source``: 1.54x, 3.33x, 8.44x, 5.12x); at load 1.4-3.2, 1.55x, 2.57x
-and 6.97x.
+Last measured (issue 15, docs/benchmarks.md, with the free-mass solver compiled ahead of
+time; 2 shared cores at load 0.7-0.9, three runs of 7 rounds): ``--help`` 1.21-1.40x,
+``impedance`` 2.67-3.21x, ``drill`` 2.64-3.01x; the drill with ``UDRILL_AOT=off`` (numba's JIT
+from its cache) 6.78-7.49x.
 
 ``python bench/bench_startup.py [ROUNDS] [--source]`` (default 7 rounds).
 """
