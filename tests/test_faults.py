@@ -533,3 +533,22 @@ def test_load_config_still_takes_yaml_anchors():
     _, cfg, _ = load_raw(None, ["drive.voltage=&v 20"])
     assert cfg.drive.voltage == 20.0
     assert load_config(None, [])[0].drive.voltage > 0
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_ctrl_c_during_a_single_run_says_interrupted_and_exits_130(tmp_path):
+    # Typer turns an unhandled Ctrl-C into a silent exit 130; udrill says what happened. A run
+    # of ten simulated hours under the wall-time cap of 10 min: still running after 2 s
+    out = tmp_path / "i.h5"
+    proc = subprocess.Popen([PY, "-m", "ultradrill_cli", "impact", "--duration", "36000",
+                             "--set", "simulation.impact.max_events=1000000000",
+                             "--set", "simulation.impact.max_wall_s=600", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    time.sleep(2.0)
+    assert proc.poll() is None, proc.communicate()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "interrupted" and "Traceback" not in err, err
+    assert not out.exists() and list(tmp_path.iterdir()) == []    # no half-written file

@@ -12,6 +12,7 @@ from __future__ import annotations
 import gc
 import signal
 import sys
+import warnings
 from typing import Annotated
 
 import typer
@@ -67,6 +68,12 @@ def main(
 GC_YOUNG_THRESHOLD = 20_000
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    text = str(message)
+    err.print(text if text.startswith("udrill:") else f"udrill: {category.__name__}: {text}",
+              markup=False, highlight=False)
+
+
 def entry() -> None:
     # A command's start builds hundreds of thousands of objects that live as long as the
     # process (pydantic's validators, numba's typing registries) and next to no garbage
@@ -77,11 +84,21 @@ def entry() -> None:
     # terminal: the first run of a command that needs it waits 10-80 s
     if err.is_terminal:
         aot.on_build = lambda note: err.print(f"udrill: {note}", style="dim")
+    # a warning is a message to the user, not to a developer: its text, not the source line
+    warnings.showwarning = _show_warning
     try:
         app()
     except KeyboardInterrupt:
         err.print("interrupted")
         sys.exit(EXIT_INTERRUPTED)
+    except SystemExit as exc:
+        # Typer turns a Ctrl-C that no command handled into a silent exit 130 (typer.Exit from
+        # the KeyboardInterrupt): say so. A command that handled it (sweep, tune) has said what
+        # it kept and exits 130 on its own, with no KeyboardInterrupt as the cause.
+        cause = getattr(exc.__context__, "__cause__", None)
+        if exc.code == EXIT_INTERRUPTED and isinstance(cause, KeyboardInterrupt):
+            err.print("interrupted")
+        raise
     finally:
         # the command is over (its result written or refused): a Ctrl-C while the interpreter
         # shuts down (joining the workers' threads) changes nothing and prints no traceback
