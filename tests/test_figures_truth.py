@@ -80,7 +80,8 @@ def test_a_tune_result_plots(tmp_path):
     out = tmp_path / "t.h5"
     run = udrill("tune", "--param", "transducer.horn[2].length=60mm:80mm", "--param",
                  "voltage=1:50", "--maximize", "tip_amplitude_m", "--max-evals", "30",
-                 "--set", 'requirements=["electrical_power_w <= 2"]', "--out", out)
+                 "--set", 'requirements=["electrical_power_w <= 2"]', "--out", out,
+                 cwd=tmp_path)            # the tuned config's default place is runs/ here
     assert run.returncode in (0, 1), run.stderr
     done = udrill("plot", out, "--out", tmp_path, "--json")
     assert done.returncode == 0, done.stderr
