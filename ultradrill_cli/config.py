@@ -548,6 +548,10 @@ class ContactSettings(Strict):
     extent: Annotated[Number, Positive] = Field(3.0, description="stress grid: 0..extent*a")
     elastic_stem: bool = Field(True, description="also solve the blow on the elastic stem "
                                "(d'Alembert waves, docs/model.md 5.7.1), beside the rigid one")
+    foot_radiation: bool = Field(False, description="the elastic stem's foot radiates waves "
+                                 "into the rock: Lysmer's dashpot 3.4 a^2 sqrt(G rho)/(1 - nu) "
+                                 "beside the rock law while it touches (docs/model.md (M68)); "
+                                 "the rigid blow has none")
 
 
 ROCK_RECORD = ("name", "measured_rate_mm_min", "drillability", "sources", "ranges", "rules")

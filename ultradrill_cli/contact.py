@@ -1055,15 +1055,39 @@ def stem_rod(cfg):
                youngs_modulus=st.material.youngs_modulus)
 
 
+def radiation_damping(radius: float, youngs_modulus: float, poisson_ratio: float,
+                      density: float) -> float:
+    """Lysmer's analog of a rigid circular footing on an elastic half-space, vertical motion:
+    the dashpot ``3.4 a^2 sqrt(G rho) / (1 - nu)`` (N s/m), ``G = E / 2 (1 + nu)``, beside its
+    static stiffness ``4 G a / (1 - nu)`` (eq. 20's punch stiffness).
+
+    J. Lysmer, *Vertical motion of rigid footings*, U.S. Army Engineer Waterways Experiment
+    Station, contract report 3-115 (1965); the coefficient as given in F. E. Richart, J. R. Hall
+    and R. D. Woods, *Vibrations of Soils and Foundations* (Prentice-Hall, 1970), not re-read in
+    the original here. Frequency-independent for the dimensionless frequency
+    ``a0 = omega a / c_s`` up to about 1 (the prototype's stem rings at a0 ~ 0.16 on granite).
+    """
+    _check_positive(a=radius, E=youngs_modulus, density=density)
+    _check_nu(poisson_ratio)
+    shear = youngs_modulus / (2 * (1 + poisson_ratio))
+    return 3.4 * radius * radius * math.sqrt(shear * density) / (1 - poisson_ratio)
+
+
 def elastic_blow(cfg, law, block_velocity, stem_velocity):
     """The blow of :func:`analyze` on the elastic stem (docs/model.md 5.7.1): the block at
     ``block_velocity`` on the resting stem in direct contact, its rebound made by the waves (no
     eq. 14, no alpha2); or, with ``block_velocity`` None, the stem arriving at ``stem_velocity``
-    (m/s)."""
+    (m/s). With ``simulation.contact.foot_radiation`` the foot radiates into the rock through
+    :func:`radiation_damping`."""
     from .rod import block_blow
 
     rod = stem_rod(cfg)
+    rock = cfg.rock
+    damping = (radiation_damping(cfg.stem.diameter / 2, rock.youngs_modulus, rock.poisson_ratio,
+                                 rock.density)
+               if cfg.simulation.contact.foot_radiation else 0.0)
     if block_velocity is None:
         return block_blow(rod, 0.0, 0.0, law.k1, law.k2, law.threshold,
-                          stem_velocity=stem_velocity)
-    return block_blow(rod, cfg.free_mass.mass, block_velocity, law.k1, law.k2, law.threshold)
+                          stem_velocity=stem_velocity, damping=damping)
+    return block_blow(rod, cfg.free_mass.mass, block_velocity, law.k1, law.k2, law.threshold,
+                      damping=damping)

@@ -86,13 +86,13 @@ QUANTITIES = ("N", "v", "w", "V", "X")
 NQ = len(QUANTITIES)
 
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
-S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE = \
-    range(11)
-S_SIZE = 11
+S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
+    S_RADIATED, S_RELAX_N, S_RELAX_T = range(14)
+S_SIZE = 14
 
 # an end's parameters
-E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL = range(8)
-E_SIZE = 8
+E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP = range(9)
+E_SIZE = 9
 
 TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
 TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
@@ -333,8 +333,9 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
 
 
 @njit
-def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk):
-    """The foot on one piece; ``d`` the wave arriving from above (node values)."""
+def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk, tn):
+    """The foot on one piece; ``d`` the wave arriving from above (node values at the times
+    ``tn``)."""
     kind = int(ep[E_KIND])
     if kind == FOOT_FREE or st[S_PHASE] == PH_FREE:
         v = 2.0 * d / z                                    # free end: g = -f
@@ -348,6 +349,9 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk):
             return 1
         if kind == FOOT_ROCK:       # the foot reaches the foot of the unloading line
             evg[0, :] = st[S_SURFACE] + st[S_DR] - quant[S_W]
+            if ep[E_DAMP] > 0.0:    # which, with the dashpot, relaxes back up to it (M68)
+                evg[0, :] += (st[S_RELAX_N] / ep[E_K2]) * np.exp(
+                    -(ep[E_K2] / ep[E_DAMP]) * (tn - st[S_RELAX_T]))
             evk[0] = EV_CONTACT
             return 1
         return 0
@@ -359,33 +363,52 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk):
         evg[0, :] = quant[S_N]
         evk[0] = EV_RELEASE
         return 1
+    c = ep[E_DAMP]
     if kind == FOOT_SPRING:
         k = ep[E_STIFFNESS]
-        n = _scalar_ode(-k / z, 2.0 * k / z * d, st[S_N], h, q)       # (M65)
-        out[:] = n - d
-        quant[S_N, :] = n
-        quant[S_VEL, :] = (2.0 * d - n) / z
-        quant[S_W, :] = n / k
+        if c == 0.0:
+            n = _scalar_ode(-k / z, 2.0 * k / z * d, st[S_N], h, q)   # (M65)
+            out[:] = n - d
+            quant[S_N, :] = n
+            quant[S_VEL, :] = (2.0 * d - n) / z
+            quant[S_W, :] = n / k
+            return 0
+        # a dashpot c beside the spring (M68): the spring's force is the state
+        ne = _scalar_ode(-k / (z + c), 2.0 * k / (z + c) * d, k * st[S_W], h, q)
+        vel = (2.0 * d - ne) / (z + c)
+        quant[S_N, :] = ne + c * vel
+        quant[S_VEL, :] = vel
+        quant[S_W, :] = ne / k
+        out[:] = quant[S_N] - d
         return 0
     k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
+    zc = z + c                  # the rock's dashpot c in parallel with its law (M68)
     if st[S_PHASE] == PH_K1:    # crushing, on the virgin curve (M50)
-        n = _scalar_ode(-k1 / z, 2.0 * k1 / z * d, st[S_N], h, q)
+        n0 = st[S_N] if c == 0.0 else k1 * (st[S_W] - st[S_SURFACE] - f_c / k2 + f_c / k1)
+        n = _scalar_ode(-k1 / zc, 2.0 * k1 / zc * d, n0, h, q)
         quant[S_W, :] = st[S_SURFACE] + (f_c / k2 - f_c / k1 + n / k1)
         evg[0, :] = 2.0 * d - n                            # Z d', the turning point
         evk[0] = EV_UNLOAD
         n_ev = 1
     else:                       # elastic, on the line k2 (d - d_r)
-        n = _scalar_ode(-k2 / z, 2.0 * k2 / z * d, st[S_N], h, q)
+        n0 = st[S_N] if c == 0.0 else k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
+        n = _scalar_ode(-k2 / zc, 2.0 * k2 / zc * d, n0, h, q)
         quant[S_W, :] = st[S_SURFACE] + (st[S_DR] + n / k2)
         n_hit = envelope_force(max(st[S_DMAX], f_c / k2), k1, k2, f_c)
-        evg[0, :] = n
+        evg[0, :] = n if c == 0.0 else n + c * (2.0 * d - n) / zc     # the whole contact force
         evk[0] = EV_RELEASE
         evg[1, :] = n_hit - n
         evk[1] = EV_CRUSH
         n_ev = 2
-    out[:] = n - d
-    quant[S_N, :] = n
-    quant[S_VEL, :] = (2.0 * d - n) / z
+    if c == 0.0:
+        out[:] = n - d
+        quant[S_N, :] = n
+        quant[S_VEL, :] = (2.0 * d - n) / z
+        return n_ev
+    vel = (2.0 * d - n) / zc
+    quant[S_N, :] = n + c * vel
+    quant[S_VEL, :] = vel
+    out[:] = quant[S_N] - d
     return n_ev
 
 
@@ -399,8 +422,8 @@ def _top_event(ep, st, kind):
 
 
 @njit
-def _foot_event(ep, st, kind):
-    """The foot's state after an event (the rock law's branches, (M50)-(M51))."""
+def _foot_event(ep, st, kind, t):
+    """The foot's state after an event at ``t`` (the rock law's branches, (M50)-(M51))."""
     if int(ep[E_KIND]) == FOOT_WALL:
         st[S_PHASE] = PH_FREE if kind == EV_RELEASE else PH_CONTACT
         st[S_N] = 0.0
@@ -409,6 +432,10 @@ def _foot_event(ep, st, kind):
     if kind == EV_CONTACT:
         st[S_N] = 0.0
         st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
+        if ep[E_DAMP] > 0.0:        # met before its spring had relaxed: what is left of it
+            ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
+            st[S_RADIATED] -= ne * ne / (2.0 * k2)
+            st[S_RELAX_N] = 0.0
     elif kind == EV_CRUSH:
         st[S_PHASE] = PH_K1
         st[S_N] = envelope_force(max(st[S_DMAX], f_c / k2), k1, k2, f_c)
@@ -417,6 +444,10 @@ def _foot_event(ep, st, kind):
         st[S_DMAX] = st[S_W] - st[S_SURFACE]
         st[S_DR] = permanent_penetration(st[S_DMAX], k1, k2, f_c)
     elif kind == EV_RELEASE:
+        if ep[E_DAMP] > 0.0:        # the rock's spring relaxes through its dashpot (M68)
+            ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
+            st[S_RADIATED] += ne * ne / (2.0 * k2)
+            st[S_RELAX_N], st[S_RELAX_T] = ne, t
         st[S_PHASE] = PH_FREE
         st[S_N] = 0.0
         if ep[E_REMOVAL] != 0.0:    # the crushed depth is cleared; the next blow meets virgin rock
@@ -569,7 +600,7 @@ def _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q, a, hv, 
     if where == WHERE_TOP:
         _values(hist, ih, nh, tn, hv)
         return _top_phase(ep, z, st, a, hv, tn - t, h, q, out, quant, evg, evk)
-    return _foot_phase(ep, z, st, a, h, q, out, quant, evg, evk)
+    return _foot_phase(ep, z, st, a, h, q, out, quant, evg, evk, tn)
 
 
 @njit
@@ -671,7 +702,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 if where == WHERE_TOP:
                     _top_event(ep, st, kind)
                 else:
-                    _foot_event(ep, st, kind)
+                    _foot_event(ep, st, kind, t)
                 hard = True
                 continue
             same_instant = 0
@@ -695,6 +726,9 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 quants[n_q, 2 + k * nodes:2 + (k + 1) * nodes] = to_coef @ quant[k]
             n_q += 1
             hard = fired >= 0
+            if where == WHERE_FOOT and ep[E_DAMP] > 0.0 and st[S_PHASE] != PH_FREE:
+                # the dashpot's work on the piece: c int v^2 dt (Clenshaw-Curtis weights)
+                st[S_RADIATED] += ep[E_DAMP] * h * (q[nodes - 1] @ (quant[S_VEL] ** 2))
             for k in range(nq_end):
                 st[k] = quant[k, nodes - 1]
             t += h
@@ -706,7 +740,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 if where == WHERE_TOP:
                     _top_event(ep, st, kind)
                 else:
-                    _foot_event(ep, st, kind)
+                    _foot_event(ep, st, kind, t)
     return True, sent, n_sent, quants, n_q, events, n_ev
 
 
@@ -810,7 +844,10 @@ class Foot:
     """The rod's foot.  ``kind``: ``"free"``, ``"wall"`` (rigid, unilateral, touching at t = 0),
     ``"spring"`` (``stiffness`` N/m, bilateral, unstretched at t = 0), ``"rock"`` (the threshold
     law (M50): ``k1`` crushing, ``k2`` elastic, ``threshold`` F_c N; touching virgin rock at
-    t = 0; ``removal``: the crushed depth is removed when the foot leaves)."""
+    t = 0; ``removal``: the crushed depth is removed when the foot leaves).  ``damping``
+    (N s/m): a dashpot beside the spring or the rock's law while the foot touches (M68), the
+    radiation of waves into the rock (:func:`ultradrill_cli.contact.radiation_damping`); at a
+    release the rock's spring relaxes through it."""
 
     kind: str = "rock"
     stiffness: float = 0.0
@@ -818,6 +855,7 @@ class Foot:
     k2: float = 3.56e8
     threshold: float = 0.0
     removal: bool = True
+    damping: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -850,7 +888,8 @@ class RodResult:
     ``rod_energy`` (kinetic + strain, J, (M66)), ``rod_momentum`` (N s, down), ``mass_energy``,
     ``top_spring_energy``, ``foot_spring_energy`` (elastic energy in the foot's spring or rock),
     ``foot_work`` (work done on the foot's spring or rock, J), ``dissipation`` (the rock's, J,
-    (M51))."""
+    (M51)), ``radiated`` (the foot's dashpot, J, (M68)); the foot's balance is
+    ``foot_work = foot_elastic_energy + dissipation + radiated``."""
 
     status: int
     message: str
@@ -884,6 +923,7 @@ class RodResult:
             "truncated_force_n": float(c["truncated"]),
             "energy_drift_j": drift,
             "dissipation_j": float(led["dissipation"][-1]) if len(self.t_win) else 0.0,
+            "radiated_j": float(led["radiated"][-1]) if len(self.t_win) else 0.0,
             "penetration_m": float(c["advance"]),
         }
 
@@ -937,6 +977,11 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
         ep[E_KIND], ep[E_STIFFNESS] = FOOT_KINDS.index(foot.kind), foot.stiffness
         ep[E_K1], ep[E_K2], ep[E_FC] = foot.k1, foot.k2, foot.threshold
         ep[E_REMOVAL] = float(foot.removal)
+        if not (foot.damping >= 0.0 and math.isfinite(foot.damping)):
+            raise ValueError(f"foot damping must be finite and >= 0, got {foot.damping!r}")
+        if foot.damping > 0.0 and foot.kind not in ("spring", "rock"):
+            raise ValueError(f"foot damping needs a spring or rock foot, not {foot.kind!r}")
+        ep[E_DAMP] = foot.damping
     return ep
 
 
@@ -950,9 +995,12 @@ def _dissipation(foot: Foot, st: np.ndarray) -> float:
 def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
     """Elastic energy held by the foot's spring (J); in the rock, the unloading line's."""
     if foot.kind == "spring":
-        return st[S_N] ** 2 / (2 * foot.stiffness)
+        n = st[S_N] if foot.damping == 0.0 else foot.stiffness * st[S_W]
+        return n ** 2 / (2 * foot.stiffness)
     if foot.kind == "rock" and st[S_PHASE] != PH_FREE:
-        return st[S_N] ** 2 / (2 * foot.k2)
+        n = (st[S_N] if foot.damping == 0.0
+             else foot.k2 * (st[S_W] - st[S_SURFACE] - st[S_DR]))   # the spring's, not the dashpot's
+        return n ** 2 / (2 * foot.k2)
     return 0.0
 
 
@@ -1008,7 +1056,8 @@ def solve(p: RodParams) -> RodResult:
     sent_up = _piece_rows([Piece(-tau, 0.0, np.array([-0.5 * z * p.rod_velocity]))], P_C + nodes)
     events, top_q, foot_q, t_win = [], [], [], []
     ledger = {k: [] for k in ("rod_energy", "rod_momentum", "mass_energy", "top_spring_energy",
-                              "foot_elastic_energy", "foot_work", "dissipation", "total_energy")}
+                              "foot_elastic_energy", "foot_work", "dissipation", "radiated",
+                              "total_energy")}
     foot_work = 0.0
     status, n_pieces = 0, 0
 
@@ -1027,6 +1076,7 @@ def solve(p: RodParams) -> RodResult:
                          ("top_spring_energy", top_spring),
                          ("foot_elastic_energy", _foot_elastic_energy(foot, foot_st)),
                          ("foot_work", foot_work), ("dissipation", _dissipation(foot, foot_st)),
+                         ("radiated", float(foot_st[S_RADIATED])),
                          ("total_energy", rod_e + mass_e + top_spring + foot_work)):
             ledger[key].append(val)
 
@@ -1135,7 +1185,9 @@ class ElasticBlow:
     rock's first release, ``peak_force_n`` is the largest rock force in
     it, ``energy_absorbed_j`` what the rock dissipated in it (crushing and fracture, (M51)) and
     ``energy_absorbed_run_j`` over the whole run (later contacts of the ringing stem included),
-    ``permanent_penetration_m`` the depth it removed.  ``rock_contacts`` and ``top_contacts``
+    ``permanent_penetration_m`` the depth it removed, ``energy_radiated_j`` what the foot's
+    dashpot (``foot_damping_n_s_m``, (M68); 0: none) radiated into the rock over the run.
+    ``rock_contacts`` and ``top_contacts``
     count the contact episodes over the whole run (the block may strike the stem top more than
     once: the waves make the rebound).  At the end of the run the block moves at
     ``block_velocity_after_m_s``, the stem's centre of mass at ``stem_velocity_m_s``, and
@@ -1155,6 +1207,8 @@ class ElasticBlow:
     energy_absorbed_j: float
     energy_absorbed_run_j: float
     permanent_penetration_m: float
+    energy_radiated_j: float
+    foot_damping_n_s_m: float
     rock_contacts: int
     top_contacts: int
     block_velocity_after_m_s: float
@@ -1178,6 +1232,8 @@ class ElasticBlow:
             "energy_absorbed_j": self.energy_absorbed_j,
             "energy_absorbed_run_j": self.energy_absorbed_run_j,
             "permanent_penetration_m": self.permanent_penetration_m,
+            "energy_radiated_j": self.energy_radiated_j,
+            "foot_damping_n_s_m": self.foot_damping_n_s_m,
             "rock_contacts": self.rock_contacts,
             "top_contacts": self.top_contacts,
             "block_velocity_after_m_s": self.block_velocity_after_m_s,
@@ -1214,7 +1270,7 @@ def _still_touching(events, has_block: bool) -> bool:
 def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2: float,
                threshold: float = 0.0, contact_stiffness: float = math.inf,
                stem_velocity: float = 0.0, transits: int = BLOW_TRANSITS,
-               nodes: int = 32, kernel: str = "auto") -> ElasticBlow:
+               nodes: int = 32, kernel: str = "auto", damping: float = 0.0) -> ElasticBlow:
     """The block striking the elastic stem that stands, stress-free, on virgin rock.
 
     The block (``block_mass`` kg at ``block_velocity`` m/s towards the rock) touches the top of
@@ -1245,6 +1301,9 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
         Chebyshev nodes per piece.
     kernel : str
         ``"auto"``, ``"numba"`` or ``"python"``: see :class:`RodParams`.
+    damping : float
+        A dashpot beside the rock law while the foot touches (N s/m, (M68)): the radiation
+        into the rock; 0: none.
 
     Returns
     -------
@@ -1261,7 +1320,8 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
     duration = max(transits * tau, 4 * math.pi * math.sqrt((rod.mass + block_mass) / k1))
     top = (Top(kind="mass", mass=block_mass, velocity=v, contact_stiffness=contact_stiffness)
            if has_block else Top(kind="free"))
-    p = RodParams(rod, top, Foot(kind="rock", k1=k1, k2=k2, threshold=threshold, removal=True),
+    foot = Foot(kind="rock", k1=k1, k2=k2, threshold=threshold, removal=True, damping=damping)
+    p = RodParams(rod, top, foot,
                   rod_velocity=v_stem, duration=duration, nodes=nodes,
                   sample_dt=duration / (50 * transits), kernel=kernel)
     for _ in range(BLOW_EXTENSIONS + 1):
@@ -1305,6 +1365,7 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
                         else float("nan")),
         energy_in_j=e_in, energy_absorbed_j=absorbed,
         energy_absorbed_run_j=float(led["dissipation"][-1]), permanent_penetration_m=d_r,
+        energy_radiated_j=float(led["radiated"][-1]), foot_damping_n_s_m=damping,
         rock_contacts=1 + sum(1 for w, k, _, _ in events if w == "foot" and k == "contact"),
         top_contacts=(1 + sum(1 for w, k, _, _ in events if w == "top" and k == "contact")
                       if has_block else 0),

@@ -361,6 +361,7 @@ BLOW_ROWS = (
     ("block after the blow (up +)", "block_velocity_after_m_s", "block_velocity_after_m_s"),
     ("stem after the blow (up +)", "velocity_after_m_s", "rebound_velocity_m_s"),
     ("energy left ringing in the stem", "vibration_energy_j", None),
+    ("energy radiated into the rock (foot's dashpot)", "energy_radiated_j", None),
 )
 
 
@@ -378,7 +379,7 @@ def blow_table(summary: dict, console) -> None:
                       ("unit", "left")):
         table.add_column(col, justify=just)
     for name, key_e, key_r in BLOW_ROWS:
-        if key_e not in e:
+        if key_e not in e or (key_e == "energy_radiated_j" and not e.get("foot_damping_n_s_m")):
             continue
         rigid = summary.get(key_r) if key_r else (0.0 if key_e.endswith("_j") else None)
         table.add_row(name, fmt(rigid) if rigid is not None else "-", fmt(e[key_e]),
@@ -386,6 +387,9 @@ def blow_table(summary: dict, console) -> None:
     table.caption = (f"elastic: impedance {fmt(e.get('impedance_n_s_m'))} N s/m, "
                      f"transit L/c {fmt(e.get('transit_time_s'))} s, energy balance "
                      f"{e['energy_balance_error']:.1e}; "
+                     + (f"the foot radiates into the rock (Lysmer, "
+                        f"{fmt(e['foot_damping_n_s_m'])} N s/m; the rigid stem does not); "
+                        if e.get("foot_damping_n_s_m") else "")
                      + ("rigid: eq. 14, then the rigid stem on the rock" if "top_contacts" in e
                         else "both stems arrive on their own at the rock"))
     console.print(table)

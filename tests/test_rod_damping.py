@@ -1,0 +1,152 @@
+"""The rod's foot with a dashpot beside its spring or rock law (docs/model.md (M68)): the
+radiation of waves into the rock. Against closed forms (a rectangular wave on spring and
+dashpot; the block's first pulse through them), the reflection coefficient of the dashpot, the
+foot's own energy balance (the work the waves do on it = its spring's energy + the rock's
+dissipation + what the dashpot took), and Lysmer's coefficient as written."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ultradrill_cli import contact
+from ultradrill_cli import rod as R
+from ultradrill_cli.jit import compiling
+
+STEEL = R.Rod(length=0.1, area=math.pi * 3e-3 ** 2, density=7850.0, youngs_modulus=2.0e11)
+Z, TAU = STEEL.impedance, STEEL.transit_time
+K1, K2, FC = 4.0e7, 3.5e8, 3934.0
+
+
+def run(top, foot, duration, rod=STEEL, **kw):
+    res = R.solve(R.RodParams(rod, top, foot, duration=duration, **kw))
+    assert res.status == 0, res.message
+    return res
+
+
+def foot_balance(res):
+    led = res.ledger
+    return led["foot_work"] - (led["foot_elastic_energy"] + led["dissipation"] + led["radiated"])
+
+
+@pytest.mark.parametrize("c", [315.0, 1120.0, 5000.0])
+def test_rectangular_wave_on_spring_and_dashpot(c):
+    """(M68) under d = F_i for T: the spring's force N_e = 2 F_i (1 - e^(-k s/(Z+c))), the
+    contact force N = N_e + c (2 F_i - N_e)/(Z + c), the dashpot's work
+    c (2 F_i/(Z+c))^2 (Z+c)/(2k) (1 - e^(-2kT/(Z+c)))."""
+    f_i, k, dur = 500.0, 3.56e7, 2 * TAU
+    res = run(R.Top(kind="incident", history=R.rectangular(f_i, dur)),
+              R.Foot(kind="spring", stiffness=k, damping=c), TAU + dur)
+    s = np.linspace(0.0, dur, 61)[1:-1]
+    ne = 2 * f_i * (1 - np.exp(-k * s / (Z + c)))
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", TAU + s),
+                               ne + c * (2 * f_i - ne) / (Z + c), rtol=1e-12, atol=1e-12 * f_i)
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "w", TAU + s), ne / k,
+                               rtol=1e-12, atol=1e-12 * f_i / k)
+    # the first reflection: g = N - d = F_i (c - Z)/(c + Z) as the wave arrives (1e-9 tau
+    # later the spring has taken 2 k tau 1e-9 / (Z + c) of it)
+    n0 = R.evaluate(res.foot_pieces, "N", [TAU * (1 + 1e-9)])[0]
+    assert n0 - f_i == pytest.approx(f_i * (c - Z) / (c + Z), abs=1e-6 * f_i)
+    radiated = c * (2 * f_i / (Z + c)) ** 2 * (Z + c) / (2 * k) * (1 - math.exp(-2 * k * dur / (Z + c)))
+    i = np.searchsorted(res.t_win, TAU + dur - 1e-12 * TAU)
+    assert res.ledger["radiated"][i] == pytest.approx(radiated, rel=1e-11)
+    assert abs(foot_balance(res)).max() <= 1e-11 * f_i ** 2 * dur / Z
+
+
+def test_a_dashpot_alone_absorbs_a_matched_wave():
+    """c = Z (a stiffness too small to matter over the wave): the foot is a matched end and
+    reflects nothing; all of the wave's energy F_i^2 T / Z goes into the dashpot."""
+    f_i, dur = 400.0, 1.5 * TAU
+    res = run(R.Top(kind="incident", history=R.rectangular(f_i, dur)),
+              R.Foot(kind="spring", stiffness=1e-3, damping=Z), TAU + dur + 2 * TAU)
+    s = np.linspace(0.0, dur, 31)[1:-1]
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", TAU + s), f_i, rtol=1e-9)
+    assert res.ledger["radiated"][-1] == pytest.approx(f_i ** 2 * dur / Z, rel=1e-9)
+    assert res.ledger["rod_energy"][-1] == pytest.approx(0.0, abs=1e-9 * f_i ** 2 * dur / Z)
+
+
+@pytest.mark.parametrize("c", [91.0, 315.0])
+def test_first_pulse_of_the_block_through_rock_and_dashpot(c):
+    """(M67) with the dashpot: the block's pulse d = Z v e^(-a s) on k2 and c gives
+    N_e = 2 Z v b/(b - a) (e^(-a s) - e^(-b s)) with b = k2/(Z + c), and N = N_e + c w'."""
+    m, v = 0.005, 1.0
+    res = run(R.Top(kind="mass", mass=m, velocity=v),
+              R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, damping=c), 3 * TAU)
+    a, b = Z / m, K2 / (Z + c)
+    s = np.linspace(0.0, 2 * TAU, 81)[1:-1]
+    d = Z * v * np.exp(-a * s)
+    ne = 2 * Z * v * b / (b - a) * (np.exp(-a * s) - np.exp(-b * s))
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", TAU + s),
+                               ne + c * (2 * d - ne) / (Z + c), rtol=1e-9, atol=1e-9 * Z * v)
+
+
+@pytest.mark.parametrize("removal", [True, False])
+def test_the_foot_balance_holds_through_crushing_and_releases(removal):
+    """A hard blow on the threshold law with the dashpot: crushing, unloading, releases (the
+    spring relaxing through the dashpot), later contacts; the foot's balance and the total
+    energy hold at every transit time."""
+    m, v = 0.005, 6.0
+    res = run(R.Top(kind="mass", mass=m, velocity=v),
+              R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=removal, damping=315.0),
+              60 * TAU)
+    kinds = list(res.event_kind)
+    assert "crush" in kinds and "unload" in kinds and "release" in kinds
+    e_in = 0.5 * m * v * v
+    assert res.ledger["dissipation"][-1] > 0 and res.ledger["radiated"][-1] > 0
+    assert abs(foot_balance(res)).max() <= 1e-10 * e_in
+    drift = res.ledger["total_energy"] - res.ledger["total_energy"][0]
+    assert abs(drift).max() <= 1e-10 * e_in
+
+
+def test_the_dashpot_quiets_the_ringing_stem():
+    """The block strikes the stem held on the rock's elastic line (a bilateral spring k2: the
+    stem pressed on the rock): without the dashpot the energy left in the stem and the spring
+    stays for ever; with Lysmer's 315 N s/m it falls, only while the foot moves, to below 1e-3
+    of the block's energy within 300 transits (6 ms, about one stem impact's interval)."""
+    m, v = 0.005, 2.0
+    e_in = 0.5 * m * v * v
+    left = {}
+    for c in (0.0, 315.0):
+        res = run(R.Top(kind="mass", mass=m, velocity=v),
+                  R.Foot(kind="spring", stiffness=K2, damping=c), 300 * TAU)
+        led = res.ledger
+        left[c] = (led["rod_energy"] + led["foot_elastic_energy"]) / e_in
+        assert abs(foot_balance(res)).max() <= 1e-11 * e_in
+        gone = res.t_win > res.event_t[list(res.event_kind).index("separation")] + TAU
+    np.testing.assert_allclose(left[0.0][gone], left[0.0][-1], rtol=1e-11)
+    assert left[0.0][-1] > 0.3
+    assert np.all(np.diff(left[315.0][gone]) <= 1e-15) and left[315.0][-1] < 1e-3
+
+
+@pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
+def test_compiled_and_uncompiled_agree_with_the_dashpot():
+    args = (STEEL, R.Top(kind="mass", mass=0.005, velocity=4.0),
+            R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, damping=315.0))
+    a = R.solve(R.RodParams(*args, duration=12 * TAU, kernel="python"))
+    b = R.solve(R.RodParams(*args, duration=12 * TAU, kernel="numba"))
+    assert list(a.event_kind) == list(b.event_kind)
+    np.testing.assert_allclose(b.event_t, a.event_t, rtol=0, atol=1e-12 * TAU)
+    for key in ("radiated", "dissipation", "foot_work", "rod_energy"):
+        np.testing.assert_allclose(b.ledger[key], a.ledger[key], rtol=1e-12, atol=1e-18)
+
+
+def test_lysmer_coefficient_as_written():
+    """Lysmer's analog (docs/model.md (M68)): c = 3.4 a^2 sqrt(G rho)/(1 - nu), G = E/2(1+nu);
+    granite of the library under the prototype's 6 mm stem: 315 N s/m."""
+    a, e, nu, rho = 3e-3, 5.5e10, 0.27, 2600.0
+    g = e / (2 * (1 + nu))
+    assert contact.radiation_damping(a, e, nu, rho) == pytest.approx(
+        3.4 * a * a * math.sqrt(g * rho) / (1 - nu), rel=1e-15)
+    assert contact.radiation_damping(a, e, nu, rho) == pytest.approx(315.0, abs=1.0)
+
+
+def test_bad_damping_is_refused():
+    with pytest.raises(ValueError, match="damping"):
+        R.solve(R.RodParams(STEEL, R.Top(kind="free"), R.Foot(kind="wall", damping=10.0),
+                            rod_velocity=1.0, duration=TAU))
+    with pytest.raises(ValueError, match="damping"):
+        R.solve(R.RodParams(STEEL, R.Top(kind="free"),
+                            R.Foot(kind="spring", stiffness=1e6, damping=-1.0),
+                            rod_velocity=1.0, duration=TAU))
