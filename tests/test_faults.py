@@ -536,9 +536,11 @@ def test_load_config_still_takes_yaml_anchors():
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
-def test_ctrl_c_during_a_single_run_says_interrupted_and_exits_130(tmp_path):
-    # Typer turns an unhandled Ctrl-C into a silent exit 130; udrill says what happened. A run
-    # of ten simulated hours under the wall-time cap of 10 min: still running after 2 s
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_ctrl_c_or_sigterm_during_a_single_run_says_interrupted_and_exits_130(tmp_path, sig):
+    # Typer turns an unhandled Ctrl-C into a silent exit 130; udrill says what happened, and
+    # takes SIGTERM (a scheduler, a CI timeout) the same way. A run of ten simulated hours
+    # under the wall-time cap of 10 min: still running after 2 s
     out = tmp_path / "i.h5"
     proc = subprocess.Popen([PY, "-m", "ultradrill_cli", "impact", "--duration", "36000",
                              "--set", "simulation.impact.max_events=1000000000",
@@ -547,7 +549,10 @@ def test_ctrl_c_during_a_single_run_says_interrupted_and_exits_130(tmp_path):
                             start_new_session=True)
     time.sleep(2.0)
     assert proc.poll() is None, proc.communicate()
-    os.killpg(proc.pid, signal.SIGINT)
+    if sig == "SIGINT":
+        os.killpg(proc.pid, signal.SIGINT)  # a terminal's Ctrl-C reaches the whole group
+    else:
+        proc.terminate()
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "interrupted" and "Traceback" not in err, err
