@@ -21,6 +21,8 @@ nav:
       - tune: commands/tune.md
       - plot and show: commands/plot-show.md
       - check: commands/check.md
+      - sensitivity: commands/sensitivity.md
+      - horn: commands/horn.md
   - Design exploration: exploration.md
   - The model: model.md
   - Result files: results.md

@@ -1,7 +1,7 @@
 # The paper's literal free-mass model (section 4): Table 1 parameters, Table 2 initial state.
 # Horn unaffected by impacts, stem under the constant net acceleration -g + F/M, no rock.
 # Taken literally, the first event is a stem impact at t = 0.06 s and the stem is driven away
-# (README, "The paper's impact model taken literally"): run it to see.
+# (docs/commands/impact.md, "The paper's impact model taken literally"): run it to see.
 extends: prototype
 name: paper-impact
 description: Paper Tables 1 and 2, literal model (no rock)

@@ -1,6 +1,6 @@
 """Every example command of the README and of docs/ runs, so the docs cannot drift.
 
-The examples are collected from the Markdown: every ```bash block. Its ``udrill ...`` lines run
+The examples are collected from the Markdown: every ```bash (or sh, shell, console) block. Its ``udrill ...`` lines run
 in this process (``conftest.udrill``), in a fresh directory per block with ``configs/`` of the
 repository beside it, in order, so a later line may use a file an earlier one wrote.
 
@@ -98,7 +98,8 @@ def commands(block: Block) -> list[tuple[list[str], int, str]]:
 
 
 ALL = [b for page in PAGES for b in blocks(page)]
-RUN = [b for b in ALL if b.lang == "bash" and (b.marker is None or b.marker[0] == "test")]
+SHELL = ("bash", "sh", "shell", "console")
+RUN = [b for b in ALL if b.lang in SHELL and (b.marker is None or b.marker[0] == "test")]
 
 
 def test_pages_have_examples_and_fences_name_their_language():
@@ -106,6 +107,14 @@ def test_pages_have_examples_and_fences_name_their_language():
     assert len(RUN) >= 20
     unnamed = [b.id for b in ALL if not b.lang]
     assert not unnamed, f"fences without a language (```bash, ```text, ...): {unnamed}"
+
+
+def test_no_udrill_command_hides_in_a_block_that_is_not_run():
+    # a block of any language with a line that starts with `udrill ` runs, unless it is marked
+    # <!-- not run: REASON --> (a synopsis, an installation, a cluster)
+    hidden = [b.id for b in ALL if b not in RUN and not (b.marker and b.marker[0] == "not run")
+              and any(line.strip().startswith("udrill ") for line in b.lines)]
+    assert not hidden, f"udrill commands in blocks that do not run: {hidden}"
 
 
 def test_not_run_blocks_give_a_reason():

@@ -4,7 +4,7 @@
 # command runs on it when no config is given.
 #
 # The paper gives no dimensions or materials for the transducer. This reference design is a
-# CALIBRATION with plausible parts (see README, "Reference design"):
+# CALIBRATION with plausible parts (see docs/calibration.md, "Reference design"):
 #   chosen:  steel-45 back mass, 4 PZT-8 rings 34/13 x 5 mm, Ti-6Al-4V stepped horn with a
 #            conic transition (34 mm -> 12 mm), M10 steel bolt in parallel;
 #   fitted:  transducer.horn[2].length (the thin section) so that resonance_hz = 16140 Hz,
