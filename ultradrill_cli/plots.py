@@ -820,9 +820,11 @@ def blow_figure(data: GroupData) -> Figure:
             label=f"rigid stem, at the rock (peak {s.get('peak_force_n', float('nan')):.0f} N)")
     if "elastic_time" in a:
         t = a["elastic_time"] * 1e6
+        radiating = (f"; foot radiating, {e['foot_damping_n_s_m']:.0f} N s/m"
+                     if e.get("foot_damping_n_s_m") else "")
         ax.plot(t, a["elastic_rock_force"], color="C3", lw=1.6, gid="elastic_rock_force",
                 label=f"elastic stem, at the rock (peak {e.get('peak_force_n', float('nan')):.0f}"
-                " N)")
+                f" N{radiating})")
         if "top_contacts" in e:
             ax.plot(t, a["elastic_top_force"], color="C3", lw=1.0, ls="--",
                     gid="elastic_top_force", label="elastic stem, block on its top")
