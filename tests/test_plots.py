@@ -400,3 +400,21 @@ def test_rates_figure_draws_bands_and_both_leave_one_outs(tmp_path):
     assert len(zero.get_xdata()) == 1 and zero.get_ydata()[0] > bottom
     pngs = plots.plot_file(path, tmp_path)
     assert [p.name for p in pngs] == ["judged-rates.png"] and pngs[0].stat().st_size > 10_000
+
+
+def test_the_sweep_overview_leaves_out_the_solvers_checks_on_themselves(files):
+    # an energy balance's error varies by rounding (1e-15) from case to case: it is the
+    # solver's check, not a result of the design, and stays out of the overview unless asked
+    sw = plots.read_sweep_data(files["sweep2"])
+    checks = [k for k in plots.sweep_outputs(sw) if plots.is_check(k)]
+    assert checks, "the fixture's sweep should have a varying check (energy_balance_error)"
+    def drawn(fig):     # the outputs named on the panels' axes or colour bars
+        names = {ax.get_ylabel().split(" [")[0] for ax in fig.axes if ax.get_visible()}
+        return names & set(plots.sweep_outputs(sw))
+
+    fig = plots.sweep_overview_figure(sw)
+    assert drawn(fig) and not [k for k in drawn(fig) if plots.is_check(k)]
+    plt_close(fig)
+    asked = plots.sweep_overview_figure(sw, checks[:1])
+    assert drawn(asked) == set(checks[:1])
+    plt_close(asked)

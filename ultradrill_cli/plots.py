@@ -31,6 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .config import field_unit as input_unit  # noqa: E402  (a config field's SI unit)
 from .store import text_of  # noqa: E402
@@ -450,8 +451,9 @@ def trajectories_figure(data: GroupData) -> Figure:
 
 
 def _zoom_window(te_ms, stem, horn, sampled, f) -> tuple[float, float]:
-    """The zoom (ms): from 3 horn periods before the first horn impact of the sampled window
-    to 3 after the last one within 20 ms of it, at least 40 periods; without horn impacts the
+    """The zoom (ms): from 3 horn periods (or 4 % of the span, if more) before the first horn
+    impact of the sampled window to as much after the last one within 20 ms of it, at least 40
+    periods; without horn impacts the
     same around the first stem impact; clipped to the sampled window."""
     period_ms = 1e3 / f if f else (sampled[1] - sampled[0]) / 50 or 1.0
     marks = te_ms[horn] if np.any(horn) else te_ms[stem]
@@ -459,8 +461,9 @@ def _zoom_window(te_ms, stem, horn, sampled, f) -> tuple[float, float]:
         return sampled[0], min(sampled[1], sampled[0] + 40 * period_ms)
     first = marks.min()
     last = marks[marks <= first + 20.0].max()
-    lo = max(sampled[0], first - 3 * period_ms)
-    hi = min(sampled[1], max(last + 3 * period_ms, lo + 40 * period_ms))
+    pad = max(3 * period_ms, 0.04 * (last - first))   # the first and last markers whole
+    lo = max(sampled[0], first - pad)
+    hi = min(sampled[1], max(last + pad, lo + 40 * period_ms))
     return lo, hi
 
 
@@ -656,9 +659,17 @@ def sweep_figure(sw: SweepData, output: str) -> Figure:
     return fig
 
 
+def is_check(name: str) -> bool:
+    """A solver's check on itself (an energy balance's or a fit's error, a residual), not a
+    result of the design: left out of a sweep's overview unless asked for (its spread is the
+    solver's rounding, e.g. an energy balance of 1e-15)."""
+    return name.endswith("_error") or "residual" in name or name.startswith("truncated")
+
+
 def sweep_overview_figure(sw: SweepData, outputs: list[str] | None = None) -> Figure:
-    """A grid of the sweep's main outputs (up to 6)."""
-    outputs = (outputs or sweep_outputs(sw))[:6]
+    """A grid of the sweep's main outputs (up to 6; without ``outputs``, its checks left out:
+    :func:`is_check`)."""
+    outputs = (outputs or [k for k in sweep_outputs(sw) if not is_check(k)])[:6]
     n = max(1, len(outputs))
     cols = 1 if n == 1 else 2 if n <= 4 else 3
     rows = math.ceil(n / cols)
@@ -980,9 +991,10 @@ def tune_figure(hist: GroupData, info: dict) -> Figure:
         if np.any(ok & ~feas):
             ax.plot(n[ok & ~feas], value[ok & ~feas] * fv, "o", ms=4, mfc="none", color="0.5",
                     label="infeasible (a requirement fails)", gid="infeasible")
-        if np.any(~ok):
-            ax.plot(n[~ok], np.zeros(int((~ok).sum())), "x", color="C3", ls="none",
-                    label="failed evaluation (plotted at 0)", gid="failed")
+        if np.any(~ok):     # no value: marked on the bottom edge, not at a made-up 0
+            ax.plot(n[~ok], np.full(int((~ok).sum()), 0.02), "x", color="C3", ls="none",
+                    transform=ax.get_xaxis_transform(), clip_on=False,
+                    label="failed evaluation (no value; on the bottom edge)", gid="failed")
         mode = info.get("mode")
         if mode in ("maximize", "minimize") and np.any(ok):
             v = np.where(feas, value, np.nan)
@@ -995,6 +1007,7 @@ def tune_figure(hist: GroupData, info: dict) -> Figure:
             ax.axhline(float(info["target"]) * fv, color="C2", ls="--", label="target",
                        gid="target")
         ax.set_xlabel("evaluation")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylabel(label(fig_name, fu))
         ax.set_title(f"{mode} {fig_name} ({info.get('method', '')}): "
                      f"{'converged' if info.get('converged') else 'NOT converged'}, "
@@ -1015,6 +1028,8 @@ def tune_figure(hist: GroupData, info: dict) -> Figure:
                 ax2.legend(fontsize=8)
             ax2.set_xlabel(label(params[0], sx[0][1]))
             ax2.set_ylabel(label(params[1], sx[1][1]))
+            # values, not offsets: a search that stayed at a bound read "+1e2" and 1e-5 ticks
+            ax2.ticklabel_format(useOffset=False)
             ax2.set_title("the evaluations over the two parameters", fontsize=10)
         fig.suptitle(_run_title(hist), fontsize=9, color="0.35")
     return fig
