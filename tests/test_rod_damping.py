@@ -49,7 +49,8 @@ def test_rectangular_wave_on_spring_and_dashpot(c):
     # later the spring has taken 2 k tau 1e-9 / (Z + c) of it)
     n0 = R.evaluate(res.foot_pieces, "N", [TAU * (1 + 1e-9)])[0]
     assert n0 - f_i == pytest.approx(f_i * (c - Z) / (c + Z), abs=1e-6 * f_i)
-    radiated = c * (2 * f_i / (Z + c)) ** 2 * (Z + c) / (2 * k) * (1 - math.exp(-2 * k * dur / (Z + c)))
+    radiated = (c * (2 * f_i / (Z + c)) ** 2 * (Z + c) / (2 * k)
+                * (1 - math.exp(-2 * k * dur / (Z + c))))
     i = np.searchsorted(res.t_win, TAU + dur - 1e-12 * TAU)
     assert res.ledger["radiated"][i] == pytest.approx(radiated, rel=1e-11)
     assert abs(foot_balance(res)).max() <= 1e-11 * f_i ** 2 * dur / Z

@@ -998,8 +998,9 @@ def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
         n = st[S_N] if foot.damping == 0.0 else foot.stiffness * st[S_W]
         return n ** 2 / (2 * foot.stiffness)
     if foot.kind == "rock" and st[S_PHASE] != PH_FREE:
+        # the spring's force, not the dashpot's
         n = (st[S_N] if foot.damping == 0.0
-             else foot.k2 * (st[S_W] - st[S_SURFACE] - st[S_DR]))   # the spring's, not the dashpot's
+             else foot.k2 * (st[S_W] - st[S_SURFACE] - st[S_DR]))
         return n ** 2 / (2 * foot.k2)
     return 0.0
 
