@@ -1,8 +1,9 @@
 """Every example command of the README and of docs/ runs, so the docs cannot drift.
 
 The examples are collected from the Markdown: every ```bash (or sh, shell, console) block.
-Its ``udrill ...`` lines run in this process (``conftest.udrill``), in a fresh directory per block with ``configs/`` of the
-repository beside it, in order, so a later line may use a file an earlier one wrote.
+Its ``udrill ...`` lines run in this process (``conftest.udrill``), in a fresh directory per
+block with ``configs/`` of the repository beside it, in order, so a later line may use a file
+an earlier one wrote.
 
 Markers, an HTML comment on the line before a block's opening fence (invisible on the site):
 
