@@ -149,8 +149,17 @@ def _recorded_digest(file: Path) -> str | None:
 
 
 def load():
-    """The compiled module for the current sources if it was built (else None), its functions
-    attached to the entries' handles. Never builds, never imports numba."""
+    """The compiled module for the current sources, if it was built.
+
+    Never builds, never imports numba; looked for once per process.
+
+    Returns
+    -------
+    module or None
+        The extension module, its functions attached to the :data:`ENTRIES`' handles (their
+        calls run it from then on); None when there is none, ahead-of-time compilation is off
+        (:func:`enabled`), or the file is not the one built (it is then set aside).
+    """
     if "module" in _state:
         return _state["module"]
     module = None
@@ -179,8 +188,16 @@ def build_command(directory_: Path, name: str) -> list[str]:
 
 
 def ensure():
-    """The compiled module, built first if it is missing (None when it cannot be: the reason is
-    in :func:`failure`, and a warning says it once)."""
+    """The compiled module, built first if it is missing.
+
+    Returns
+    -------
+    module or None
+        As :func:`load`, after building the module when it was missing (in a subprocess,
+        under a file lock, renamed into place with its digest); None when it cannot be built:
+        the reason is in :func:`failure`, a ``RuntimeWarning`` says it once, and a file
+        ``NAME.failed`` keeps later runs from trying again with the same sources.
+    """
     module = load()
     if module is not None or not enabled() or "failed" in _state:
         return module

@@ -91,8 +91,19 @@ _TWIN_GLOBALS = {}      # id(module globals) -> the twin globals of that module
 
 
 def njit(fn):
-    """Mark ``fn`` for compilation with numba (nopython, cached on disk) when it can be; else
-    return it."""
+    """Mark a function for compilation with numba (nopython, cached on disk) when it can be.
+
+    Parameters
+    ----------
+    fn : function
+        Plain Python over floats and numpy arrays, as numba's nopython mode accepts.
+
+    Returns
+    -------
+    Compiled or function
+        A :class:`Compiled` handle (numba is imported at its first call), or ``fn`` itself when
+        numba is missing or ``NUMBA_DISABLE_JIT`` is set.
+    """
     if not compiling():
         return fn
     return Compiled(fn)
@@ -131,8 +142,20 @@ def _dispatcher(handle: Compiled):
 
 
 def python_twin(fn):
-    """The uncompiled twin of a function made by :func:`njit` (the function itself when it was
-    not compiled)."""
+    """The same function run uncompiled.
+
+    Parameters
+    ----------
+    fn : Compiled or function
+        What :func:`njit` returned.
+
+    Returns
+    -------
+    function
+        ``fn``'s code with a copy of its module's globals in which every compiled function is
+        replaced by its own twin (nothing it calls is compiled); ``fn`` itself when it was not
+        compiled.
+    """
     if not isinstance(fn, Compiled):
         return fn
     if fn in _TWINS:

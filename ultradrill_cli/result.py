@@ -94,7 +94,20 @@ def message(solver: str, status: int, detail: str | None = None) -> str:
 
 
 def check(solver: str, result) -> list[str]:
-    """Every way ``result`` breaks the result contract of ``solver`` (empty: it keeps it)."""
+    """Every way a result breaks the result contract of its solver.
+
+    Parameters
+    ----------
+    solver : str
+        The solver's name (:func:`ultradrill_cli.solvers.names`).
+    result : object
+        What the solver returned.
+
+    Returns
+    -------
+    list of str
+        One line per breach (empty: the result keeps the contract).
+    """
     from .units import has_unit
 
     problems = []

@@ -85,5 +85,11 @@ def get(name: str) -> Solver:
 
 
 def names() -> list[str]:
-    """The registered solvers' names, sorted."""
+    """The registered solvers' names.
+
+    Returns
+    -------
+    list of str
+        Sorted (``contact``, ``drill``, ``impact``, ``impedance``, and any a test registers).
+    """
     return sorted(FACTORIES)
