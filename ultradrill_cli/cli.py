@@ -16,6 +16,7 @@ import warnings
 from typing import Annotated
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from . import __version__, aot
 from .commands import (
@@ -34,7 +35,29 @@ from .commands import (
 )
 from .commands._common import EXIT_INTERRUPTED, err
 
+
+class _Flags:
+    """A flag (--json, --help, --version, ...) shows no metavar in --help: Typer would show
+    its type, ``<bool>``, as if it took a value."""
+
+    def get_params(self, ctx):
+        params = super().get_params(ctx)
+        for p in params:
+            if getattr(p, "is_flag", False) and p.metavar is None:
+                p.metavar = ""
+        return params
+
+
+class Command(_Flags, TyperCommand):
+    """A udrill command."""
+
+
+class Group(_Flags, TyperGroup):
+    """The ``udrill`` group of commands."""
+
+
 app = typer.Typer(
+    cls=Group,
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -46,7 +69,7 @@ app = typer.Typer(
 for command in (impedance.impedance, impact.impact, contact.contact, drill.drill, sweep.sweep,
                 batch.batch, plot.plot, show.show, check.check, tune.tune,
                 sensitivity.sensitivity, horn.horn):
-    app.command()(command)
+    app.command(cls=Command)(command)
 
 
 def version_callback(value: bool):

@@ -172,6 +172,85 @@ def fmt(value) -> str:
     return str(value)
 
 
+#: a header's words fold from this many characters on, so that they never widen a column alone
+HEADER_WORD = 10
+
+
+def print_wide(table, console, keep: int = 1) -> None:
+    """Print a rich ``table`` so that no number in it is cut, wrapped or ellipsized.
+
+    A right-justified column (numbers) is as wide as its widest number; any other cell
+    (text) wraps at its words, and its column is as wide as its longest word (at most a
+    third of the console; a longer word folds); a long header folds. A table wider than the console is split into
+    several, one below the other, each repeating the first ``keep`` columns (the case, the
+    rock, the figure): the title heads the first, the caption ends the last."""
+    import copy
+
+    width = console.width
+    need = [_widths(console, c, width // 3) for c in table.columns]
+    pad = table.padding[1] + table.padding[3]
+
+    def cost(cols: list[int]) -> int:  # the width of a table of these columns at their least
+        edges = ((2 if table.show_edge else 0) + len(cols) - 1) if table.box else 0
+        return sum(need[i][0] + pad for i in cols) + edges
+
+    ids = list(range(len(table.columns)))
+    first, rest, groups = ids[:keep], ids[keep:], [[]]
+    for i in rest:
+        if groups[-1] and cost(first + groups[-1] + [i]) > width:
+            groups.append([])
+        groups[-1].append(i)
+    size = -(-len(rest) // len(groups))  # as many columns in each, when that fits too
+    even = [rest[k:k + size] for k in range(0, len(rest), size)] or [[]]
+    if len(even) == len(groups) and all(cost(first + g) <= width for g in even):
+        groups = even
+    for k, group in enumerate(groups):
+        cols = first + group
+        part = copy.copy(table)
+        part.title = table.title if k == 0 else None
+        part.caption = table.caption if k == len(groups) - 1 else None
+        part.columns = [copy.copy(table.columns[i]) for i in cols]
+        widths = [need[i][0] for i in cols]
+        spare = width - cost(cols)
+        while spare > 0:  # the room left goes to the columns below their natural width
+            grow = [j for j, i in enumerate(cols) if widths[j] < need[i][1]][:spare]
+            if not grow:
+                break
+            for j in grow:
+                widths[j] += 1
+            spare -= len(grow)
+        for j, (col, w) in enumerate(zip(part.columns, widths)):
+            col._index, col.width, col.overflow = j, w, "fold"
+        console.print(part)
+
+
+def _widths(console, column, text_most: int) -> tuple[int, int]:
+    """(least, natural) width of a column's content. Least: a right-justified column's cells
+    of one or two words (a number, "3 mm", "+0.42 (x1.52)") whole; any other cell's longest
+    word (an indent belongs to its line's first word), at most ``text_most``; a header's
+    words count up to HEADER_WORD characters."""
+    import re
+
+    from rich.cells import cell_len
+
+    def lines(cell) -> list[str]:
+        text = console.render_str(cell) if isinstance(cell, str) else cell
+        return getattr(text, "plain", str(text)).splitlines() or [""]
+
+    def least_of(line: str) -> int:
+        words = re.findall(r"^\s*\S+|\S+", line)
+        if column.justify == "right" and len(words) <= 2:
+            return cell_len(line.strip())
+        return min(max((cell_len(w) for w in words), default=1), text_most)
+
+    cells = [line for cell in column.cells for line in lines(cell)] or [""]
+    head = lines(column.header)
+    head_word = max((cell_len(w) for line in head for w in line.split()), default=0)
+    least = max(*(least_of(line) for line in cells), min(head_word, HEADER_WORD), 1)
+    natural = max(least, *(cell_len(line) for line in cells + head))
+    return least, natural
+
+
 def _unit(name: str) -> str:
     from .store import unit_of_figure
 
@@ -265,8 +344,8 @@ def rock_tables(title: str, summary: dict, console) -> None:
         chain.add_column(r["rock"], justify="right")
     for name, key, scale in lines:
         chain.add_row(name, *[_g3(r.get(key), scale) for r in rows])
-    console.print(rates)
-    console.print(chain)
+    print_wide(rates, console)
+    print_wide(chain, console)
     ledger_table(rows, console)
     # the per-rock rates are the rates table's "measured (paper)" column already
     paper_table(title, {k: v for k, v in ref.items() if k != "rates_mm_min"}, console)
@@ -301,7 +380,7 @@ def paper_table(title: str, ref: dict, console) -> None:
         elif isinstance(value, list):
             value = "-".join(fmt(v) for v in value)
         table.add_row(f"paper.{key}", fmt(value), _unit(key), where(key))
-    console.print(table)
+    print_wide(table, console)
 
 
 LEDGER = (
@@ -350,7 +429,7 @@ def ledger_table(rows: list[dict], console) -> None:
     table.add_row("fracture vs advance x area x law",
                   *[f"{r['fracture_check_error']:.1e}" if r.get("fracture_check_error")
                     is not None else "-" for r in rows])
-    console.print(table)
+    print_wide(table, console)
 
 
 BLOW_ROWS = (
@@ -392,7 +471,7 @@ def blow_table(summary: dict, console) -> None:
                         if e.get("foot_damping_n_s_m") else "")
                      + ("rigid: eq. 14, then the rigid stem on the rock" if "top_contacts" in e
                         else "both stems arrive on their own at the rock"))
-    console.print(table)
+    print_wide(table, console)
 
 
 def figures_table(title: str, summary: dict, console) -> None:
@@ -411,7 +490,7 @@ def figures_table(title: str, summary: dict, console) -> None:
         if key in ("rocks", "calibration", "paper", "ledger_j"):
             continue
         table.add_row(key, fmt(value), _unit(key))
-    console.print(table)
+    print_wide(table, console)
     blow_table(summary, console)
     ledger_table(summary.get("rocks") or [], console)
     paper_table(title, summary.get("paper") or {}, console)
@@ -442,8 +521,7 @@ def render(desc: dict, console) -> None:
                       f"{sw['finished']} finished, {sw['failed']} failed; over {params}",
                       title_justify="left")
         for col in sw["columns"]:
-            table.add_column(col, justify="left" if col == "error" else "right",
-                             overflow="fold", max_width=40 if col == "error" else None)
+            table.add_column(col, justify="left" if col == "error" else "right")
         for row in sw["head"]:
             cells = []
             for col in sw["columns"]:
@@ -456,4 +534,4 @@ def render(desc: dict, console) -> None:
             table.add_row(*cells)
         if sw["cases"] > len(sw["head"]):
             table.caption = f"first {len(sw['head'])} of {sw['cases']} cases"
-        console.print(table)
+        print_wide(table, console)

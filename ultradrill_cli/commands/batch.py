@@ -117,7 +117,7 @@ def write_batch(path: Path, runs: list[dict], resolved: list[str], solver: str,
 def print_table(runs: list[dict], solver: str, failed: int) -> None:
     from rich.table import Table
 
-    from ..show import fmt
+    from ..show import fmt, print_wide
     table = Table(title=f"udrill batch ({solver}): {len(runs)} configs, {failed} failed",
                   title_justify="left")
     keys = []
@@ -131,4 +131,4 @@ def print_table(runs: list[dict], solver: str, failed: int) -> None:
     for r in runs:
         table.add_row(r["config"], str(r["status"]), *[fmt(r["summary"].get(k)) for k in keys],
                       r["error"][:80])
-    stdout().print(table)
+    print_wide(table, stdout())

@@ -64,11 +64,11 @@ def figures_for(cfg, reqs) -> dict:
 def print_table(outcomes, ok: bool) -> None:
     from rich.table import Table
 
-    from ..show import fmt
+    from ..show import fmt, print_wide
     table = Table(title=f"udrill check: {'all pass' if ok else 'FAILED'}", title_justify="left")
     for c in ("requirement", "value", "unit", "result"):
         table.add_column(c)
     for o in outcomes:
         table.add_row(o.requirement.text, fmt(o.value), o.requirement.unit,
                       "[green]pass[/green]" if o.passed else f"[red]fail[/red] {o.message}")
-    stdout().print(table)
+    print_wide(table, stdout())

@@ -102,7 +102,7 @@ def _si(text: str, option: str) -> float:
 def print_table(payload: dict, designs) -> None:
     from rich.table import Table
 
-    from ..show import fmt
+    from ..show import fmt, print_wide
 
     table = Table(title=f"udrill horn: half-wave horns at {payload['frequency_hz']:.6g} Hz, "
                   f"{payload['material']}, {1e3 * payload['back_diameter_m']:.4g} -> "
@@ -124,4 +124,4 @@ def print_table(payload: dict, designs) -> None:
     table.caption = ("positions from the back face; stress per um of tip amplitude; R-L df/f: "
                      "the Rayleigh-Love estimate of the 1-D model's frequency error from "
                      "lateral inertia (the horn is about that much too long)")
-    stdout().print(table)
+    print_wide(table, stdout(), keep=2)

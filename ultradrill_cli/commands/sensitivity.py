@@ -14,23 +14,25 @@ if TYPE_CHECKING:
 
 FigureOpt = Annotated[Optional[list[str]], typer.Option(
     "--figure", help="Summary figure to analyse (repeatable). Default: every numeric figure "
-    "that varies over the sweep.", show_default=False)]
+    "that varies over the sweep.", show_default=False, metavar="FIGURE")]
 MethodOpt = Annotated[Optional[str], typer.Option(
     "--method", help="sobol (a --sample saltelli sweep: S1, ST) | morris (a --sample morris "
     "sweep: mu*, sigma). Default: the one the sweep's design was made for.",
-    show_default=False)]
+    show_default=False, metavar="sobol|morris")]
 ResamplesOpt = Annotated[int, typer.Option(
     "--resamples", help="Bootstrap resamples of the confidence intervals (count). "
-    "Default: 200.")]
+    "Default: 200.", show_default=False, metavar="N")]
 ConfOpt = Annotated[float, typer.Option(
-    "--conf-level", help="Confidence level of the bootstrap intervals. Default: 0.95.")]
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the bootstrap. Default: 0.")]
+    "--conf-level", help="Confidence level of the bootstrap intervals. Default: 0.95.",
+    show_default=False, metavar="X")]
+SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the bootstrap. Default: 0.",
+                                      show_default=False, metavar="N")]
 PngOpt = Annotated[Optional[Path], typer.Option(
     "--png", help="Bar figure (PNG). Default: FILE-sensitivity.png next to the sweep file.",
-    show_default=False)]
+    show_default=False, metavar="FILE.png")]
 NoStoreOpt = Annotated[bool, typer.Option(
     "--no-store", help="Do not write the indices into the sweep file. Default: off (they go "
-    "to /sensitivity/<figure>).")]
+    "to /sensitivity/<figure>).", show_default=False)]
 
 
 def sensitivity(file: ResultArg, figure: FigureOpt = None, method: MethodOpt = None,
@@ -103,7 +105,7 @@ def print_table(r: sa.Indices) -> None:
     from rich.table import Table
 
     from .. import sensitivity as sa
-    from ..show import fmt
+    from ..show import fmt, print_wide
 
     cols = sa.COLUMNS[r.method]
     table = Table(title=f"udrill sensitivity: {r.figure} ({r.method}, {r.n_cases} cases, "
@@ -113,7 +115,7 @@ def print_table(r: sa.Indices) -> None:
         table.add_column(c, justify="right")
     for i, p in enumerate(r.params):
         table.add_row(p, *[fmt(float(r.values[c][i])) for c in cols])
-    stdout().print(table)
+    print_wide(table, stdout())
 
 
 def _varies(a) -> bool:

@@ -342,7 +342,7 @@ def report(st, setup: Setup, path: Path, skipped: int, ran: int, seconds: float,
 def print_table(st, summary: dict) -> None:
     from rich.table import Table
 
-    from ..show import fmt
+    from ..show import fmt, print_wide
     table = Table(title=f"udrill sweep ({summary['solver']}): {summary['cases']} cases, "
                   f"{summary['failed']} failed, {summary['seconds']:.1f} s",
                   title_justify="left")
@@ -360,15 +360,13 @@ def print_table(st, summary: dict) -> None:
                 for i, case, status, s in head]
     cells = [[str(i), *[fmt(case[p.path]) for p in st.params], str(status),
               *[fmt(s.get(f)) for f in figures]] for i, case, status, s in head]
-    for j, c in enumerate(["case", *names, "status", *figures]):
-        # a number is never cut (2.6142e-05, not 2.6142e…); a long header folds instead
-        table.add_column(c, justify="right", overflow="fold",
-                         min_width=max([len(r[j]) for r in cells], default=1))
+    for c in ["case", *names, "status", *figures]:
+        table.add_column(c, justify="right")
     for row in cells:
         table.add_row(*row)
     if st.n > 20:
         table.caption = f"first 20 of {st.n} cases; all in {summary['output_file']}"
-    stdout().print(table)
+    print_wide(table, stdout())
     err.print(f"result written to {escape(summary['output_file'])}")
 
 
