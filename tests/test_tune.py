@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import h5py
 import pytest
@@ -277,3 +278,82 @@ def test_resume_of_a_file_that_is_not_a_tune_history_is_a_usage_error(tmp_path):
     r = udrill("tune", "--param", "voltage=1:50", "--maximize", "k_eff", "--resume", junk)
     assert r.returncode == 2 and "not a udrill tune file" in " ".join(r.stderr.split())
     assert junk.read_text() == "not hdf5"
+
+
+# --------------------------------------------------------------------------- the live line
+
+@pytest.mark.parametrize("terminal, args, shown", [
+    (True, [], True),             # a terminal: evaluations so far and the best so far
+    (True, ["--json"], False),    # --json: stdout is one object, stderr quiet
+    (False, [], False),           # a pipe or a file: nothing of the line
+])
+def test_live_line_counts_evaluations_on_a_terminal_only(monkeypatch, tmp_path, terminal, args,
+                                                         shown):
+    import io
+
+    from rich.console import Console
+
+    from ultradrill_cli.commands import _common
+
+    screen = io.StringIO()
+    monkeypatch.setattr(_common, "err", Console(file=screen, force_terminal=terminal,
+                                                width=150))
+    monkeypatch.setattr(_common, "PROGRESS_DELAY_S", 0.0)  # every step drawn at once
+    r = udrill("tune", "--param", "voltage=1:50", "--maximize", "tip_amplitude_m",
+               "--method", "de", "--jobs", "1", "--no-save", *FAST, *args, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    text = screen.getvalue()
+    if shown:
+        counts = [int(n) for n in re.findall(r"udrill tune: (\d+)/\d+ evaluations; best "
+                                             r"[0-9.e+-]+ m\b", text)]
+        assert len(counts) >= 3 and counts == sorted(counts), text[-500:]
+    else:
+        assert "evaluations" not in text and "udrill tune" not in text
+    if "--json" in args:
+        assert json.loads(r.stdout)["converged"]
+
+
+def test_live_line_says_the_closest_to_a_target_and_the_feasible_of_a_front():
+    from types import SimpleNamespace
+
+    from ultradrill_cli.commands.tune import LiveLine
+
+    def row(value, ok=True, feasible=True):
+        return SimpleNamespace(value=value, ok=ok, feasible=feasible)
+
+    target = SimpleNamespace(mode="target", goal=SimpleNamespace(value=10.0), max_evals=50,
+                             figure="resonance_hz")
+    live = LiveLine(target, quiet=True)
+    live.add([row(4.0), row(13.0), row(math.nan, ok=False)])
+    assert live.text() == "3/50 evaluations; closest 13 Hz"
+    live.add([row(9.0, feasible=False)])  # a target's closest need not be feasible
+    assert live.text().endswith("; closest 9 Hz")
+    minimum = SimpleNamespace(mode="minimize", goal=None, max_evals=50,
+                              figure="electrical_power_w")
+    live = LiveLine(minimum, quiet=True)
+    live.add([row(2.0, feasible=False)])
+    assert live.text() == "1/50 evaluations; none feasible yet"
+    live.add([row(3.0), row(2.5), row(1.0, feasible=False)])
+    assert live.text().endswith("; best 2.5 W")
+    front = SimpleNamespace(mode="pareto", goal=None, max_evals=80, figure="a")
+    live = LiveLine(front, quiet=True)
+    live.add([row(1.0), row(2.0, feasible=False), row(math.nan, ok=False)])
+    assert live.text() == "3/80 evaluations; 1 feasible"
+
+
+def test_history_inputs_carry_their_units_and_show_lists_them(tmp_path):
+    # bounds with units (pint's base units of a volt are kg m2 / (A s3)) and a plain number
+    res, _ = tune_json("--param", "voltage=1V:50V", "--param", "alpha1=0.3:0.9", "--maximize",
+                       "tip_amplitude_m", "--out", "u.h5", "--out-config", "u.yaml", *FAST,
+                       cwd=tmp_path)
+    assert res["converged"]
+    with h5py.File(tmp_path / "u.h5", "r") as f:
+        h = f["tune/history"]
+        # SI numbers with the config field's unit, as a sweep's inputs
+        assert h["input_voltage"].attrs["units"] == "V"
+        assert h["input_alpha1"].attrs["units"] == "1"
+        assert res["parameters"]["voltage"] in h["input_voltage"][()]  # in volts
+    r = udrill("show", tmp_path / "u.h5", "--json")
+    assert r.returncode == 0, r.stderr
+    params = json.loads(json.loads(r.stdout)["groups"]["tune"]["params"])
+    assert {p["name"]: p["unit"] for p in params} == {"voltage": "V", "alpha1": "1"}

@@ -36,7 +36,7 @@ import numpy as np
 
 from . import requirements as rq
 from . import sweep as sw
-from .config import set_path, to_yaml, validate
+from .config import field_unit, set_path, to_yaml, validate
 
 ROOT_METHODS = ("brentq", "toms748")
 OPT_METHODS = ("local", "de")
@@ -73,9 +73,15 @@ class TuneParam:
         x = float(x)
         return f"{x!r} {self.unit}" if self.unit else x
 
+    @property
+    def si_unit(self) -> str:
+        """The unit of the SI values (x, lo, hi): the config field's ("V", as the sweeps'
+        inputs), else the bounds' ("1": a plain number)."""
+        return field_unit(self.path) or self.unit or "1"
+
     def to_dict(self) -> dict:
         return {"name": self.name, "path": self.path, "lo": self.lo, "hi": self.hi,
-                "unit": self.unit, "start": self.start}
+                "unit": self.si_unit, "start": self.start}
 
 
 def parse_param(arg: str, resolved: dict) -> tuple[TuneParam, str]:
@@ -1076,7 +1082,8 @@ def _history_columns(ev: Evaluator) -> tuple[dict, dict, None]:
 
     cols = {}
     for j, p in enumerate(ev.params):
-        cols[f"input_{p.name}"] = col((e.x[j] for e in hist), "SI", f"input {p.path}", "f8")
+        cols[f"input_{p.name}"] = col((e.x[j] for e in hist), p.si_unit, f"input {p.path}",
+                                      "f8")
     cols[ev.figure] = col((e.value for e in hist), unit_of_figure(ev.figure),
                           f"{ev.figure} (the tuned figure)", "f8")
     for f in ev.extra_figures:

@@ -4,6 +4,7 @@ journal and HDF5 file, the tuned YAML, the table or JSON, the exit code."""
 
 from __future__ import annotations
 
+import contextlib
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Optional
@@ -29,6 +30,7 @@ from ._common import (
     load_raw_or_exit,
     n_workers,
     print_json,
+    progress_line,
     stdout,
     writable_or_exit,
     writing,
@@ -130,15 +132,17 @@ def tune(config: ConfigArg = None, param: ParamOpt = None, target: TargetOpt = N
         backend=backend, replications=replications, generations=generations))
     path, yaml_path = output_paths(name, no_save, out, resume, out_config, problem.mode)
     writable_or_exit(*[p for p in (path, yaml_path) if p is not None])
+    live = LiveLine(problem, quiet=as_json)
     with writing(path, "tune"):
         ev = tuning.evaluator(problem, base_raw, resolved, sw.base_yaml(cfg),
                               jobs=n_workers(jobs, backend), backend=backend,
                               scheduler=scheduler, previous=previous,
-                              on_batch=lambda rows: journal(path, rows))
+                              on_batch=lambda rows: (journal(path, rows), live.add(rows)))
         if problem.mode == "pareto":
-            run_pareto(problem, ev, path, yaml_path, base_raw, resolved, t_start, as_json)
+            run_pareto(problem, ev, path, yaml_path, base_raw, resolved, t_start, as_json,
+                       live)
             return
-        outcome = solve(problem, ev, path)
+        outcome = solve(problem, ev, path, live=live)
         tuned = tuning.tuned_config_yaml(problem, outcome, base_raw, resolved, command_line())
         result = tuning.result_of(problem, outcome, ev, time.perf_counter() - t_start)
         write_outputs(problem, ev, result, tuned, path, yaml_path)
@@ -186,14 +190,68 @@ def set_up(base_raw, cfg, resolved, param, resume, options: dict):
     return problem, previous
 
 
-def solve(problem: tuning.Problem, ev: tuning.Evaluator, path: Optional[Path], run=None):
-    """Run the problem; on Ctrl-C or SIGTERM keep the history so far (unless --no-save) and
-    exit 130."""
+class LiveLine:
+    """The live line of a tune (``progress_line``: on a terminal, from the first second on,
+    not with --json): the evaluations so far and the best figure so far (the best feasible
+    one; for a target, the closest to it; for a Pareto front, how many are feasible)."""
+
+    def __init__(self, problem: tuning.Problem, quiet: bool):
+        self.problem, self.quiet = problem, quiet
+        self.n, self.feasible, self.best = 0, 0, None  # best: (score, value)
+        self.note = self._none
+
+    @staticmethod
+    def _none(text: str) -> None:
+        pass
+
+    @contextlib.contextmanager
+    def shown(self):
+        with progress_line("udrill tune", self.quiet) as note:
+            self.note = note
+            try:
+                yield
+            finally:
+                self.note = self._none
+
+    def add(self, rows) -> None:
+        """A batch of new evaluations (the evaluator's ``on_batch``)."""
+        p = self.problem
+        for e in rows:
+            self.n += 1
+            self.feasible += bool(e.ok and e.feasible)
+            if not e.ok or (p.goal is None and not e.feasible) or p.mode == "pareto":
+                continue
+            score = (-abs(e.value - p.goal.value) if p.goal is not None
+                     else e.value if p.mode == "maximize" else -e.value)
+            if self.best is None or score > self.best[0]:
+                self.best = (score, e.value)
+        self.note(self.text())
+
+    def text(self) -> str:
+        """"12/200 evaluations; best 3.5 W" (short: the figure is the command's own)."""
+        from .. import requirements as rq
+        from ..show import fmt
+
+        p = self.problem
+        done = f"{self.n}/{p.max_evals} evaluations"
+        if p.mode == "pareto":
+            return f"{done}; {self.feasible} feasible"
+        if self.best is None:
+            return f"{done}; none feasible yet"
+        unit = rq.unit_of(p.figure)
+        return (f"{done}; {'closest' if p.goal is not None else 'best'} "
+                f"{fmt(self.best[1])}{f' {unit}' if unit else ''}")
+
+
+def solve(problem: tuning.Problem, ev: tuning.Evaluator, path: Optional[Path], run=None,
+          live: Optional[LiveLine] = None):
+    """Run the problem (with ``live``'s line on a terminal); on Ctrl-C or SIGTERM keep the
+    history so far (unless --no-save) and exit 130."""
     from .. import sweep as sw
     from .. import tune as tuning
 
     try:
-        with interruptible():
+        with interruptible(), (live.shown() if live else contextlib.nullcontext()):
             return (run or tuning.solve)(problem, ev)
     except KeyboardInterrupt:
         if path is None:
@@ -260,8 +318,7 @@ def report(problem, ev, result: dict, wrote_yaml: bool, as_json: bool) -> None:
 def print_table(result: dict, params) -> None:
     from rich.table import Table
 
-    from ..config import field_unit  # the config field's SI unit (drive.voltage -> V)
-    from ..show import fmt
+    from ..show import fmt, print_wide
     title = (f"udrill tune: {result['mode']} {result['figure']} "
              f"({result['method']}, {result['solver']}): "
              f"{'converged' if result['converged'] else 'NOT converged'}")
@@ -269,9 +326,9 @@ def print_table(result: dict, params) -> None:
     for c in ("", "value", "unit", "bounds / target"):
         table.add_column(c, justify="right" if c == "value" else "left")
     for p in params:
+        unit = "" if p.si_unit == "1" else p.si_unit  # the config field's SI unit (V)
         table.add_row(f"{p.name} ({p.path})" if p.name != p.path else p.name,
-                      fmt(result["parameters"].get(p.name)), p.unit or field_unit(p.path),
-                      f"[{p.lo:.6g}, {p.hi:.6g}]")
+                      fmt(result["parameters"].get(p.name)), unit, f"[{p.lo:.6g}, {p.hi:.6g}]")
     table.add_row(result["figure"], fmt(result["value"]), result["unit"],
                   "" if result["target"] is None else f"target {result['target']:.8g}")
     if result.get("stderr") is not None:
@@ -283,21 +340,21 @@ def print_table(result: dict, params) -> None:
     table.add_row("evaluations", str(result["evaluations"]), "",
                   f"{result['computed']} computed, {result['resumed']} resumed")
     table.add_row("seconds", f"{result['seconds']:.2f}", "s", "")
-    stdout().print(table)
+    print_wide(table, stdout())
 
 
 # --------------------------------------------------------------------------- Pareto fronts
 
 
 def run_pareto(problem, ev, path: Path, yaml_path: Path, base_raw, resolved, t_start,
-               as_json: bool) -> None:
+               as_json: bool, live: Optional[LiveLine] = None) -> None:
     """NSGA-II, then: one tuned YAML per non-dominated design (``<stem>-pareto-<k>.yaml``),
     the history with ``/tune/pareto``, a figure of the front, the table or JSON; exit 1 when
     the run did not complete (budget) or found no feasible design."""
     from .. import explore_plots, store
     from .. import pareto as pa
 
-    front = solve(problem, ev, path, run=pa.solve)
+    front = solve(problem, ev, path, run=pa.solve, live=live)
     result = pa.result_of(problem, front, ev, time.perf_counter() - t_start)
     yamls = pa.tuned_yamls(problem, front, base_raw, resolved, command_line())
     names = [yaml_path.with_name(f"{yaml_path.stem}-pareto-{k:02d}.yaml")
@@ -345,7 +402,7 @@ def front_values(front, problem):
 def print_front(result: dict, problem) -> None:
     from rich.table import Table
 
-    from ..show import fmt
+    from ..show import fmt, print_wide
     objs = [o["figure"] for o in result["objectives"]]
     table = Table(title=f"udrill tune: Pareto front of {', '.join(objs)} (nsga2, seed "
                   f"{result['seed']}): {result['message']}", title_justify="left")
@@ -359,4 +416,4 @@ def print_front(result: dict, problem) -> None:
                       *[fmt(d["objectives"][f]) for f in objs])
     table.caption = (f"{result['evaluations']} evaluations ({result['computed']} computed, "
                      f"{result['resumed']} resumed), {result['seconds']:.1f} s")
-    stdout().print(table)
+    print_wide(table, stdout())
