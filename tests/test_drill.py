@@ -396,15 +396,30 @@ def test_analyze_reports_each_rock_before_its_run_and_the_result_does_not_depend
     reported = drilling.analyze(cfg, progress=lambda *step: calls.append(step))
     names = drilling.all_rocks()  # the library's names, as --rock takes them
     assert len(reported.rows) == len(names) == 6
-    assert calls == [(i, 6, n) for i, n in enumerate(names, 1)]
+    assert calls == [("rock", i, 6, n) for i, n in enumerate(names, 1)]
     assert reported.summary() == drilling.analyze(cfg).summary()
     calls.clear()
     drilling.analyze(load_config(None)[0], progress=lambda *step: calls.append(step))
-    assert calls == [(1, 1, "granite")]
+    assert calls == [("rock", 1, 1, "granite")]
+
+
+def test_analyze_reports_the_bands_after_the_rocks_as_their_runs_finish():
+    cfg, _ = load_config(None, ["simulation.drill.rocks=all", "simulation.drill.band_samples=2",
+                                "simulation.drill.duration=2"])
+    calls = []
+    reported = drilling.analyze(cfg, progress=lambda *step: calls.append(step))
+    rocks = [c for c in calls if c[0] == "rock"]
+    bands = [c for c in calls if c[0] == "bands"]
+    assert calls == rocks + bands and len(rocks) == 6  # the bands run after the rocks
+    total = 2 * sum(1 for r in reported.rows if r.get("rate_band_mm_min") is not None)
+    assert total == 12 and bands[0] == ("bands", 0, total) and bands[-1] == ("bands", total,
+                                                                            total)
+    done = [k for _, k, _ in bands]
+    assert done == sorted(done) and len(bands) >= 2
 
 
 @pytest.mark.parametrize("terminal, args, shown", [
-    (True, [], True),             # a terminal: the live line counts the rocks
+    (True, [], True),             # a terminal: the live line counts the rocks, then the bands
     (True, ["--json"], False),    # --json: stdout is one object, stderr quiet
     (False, [], False),           # a pipe or a file: nothing of the line
 ])
@@ -419,15 +434,17 @@ def test_rock_all_counts_the_rocks_on_a_terminal_only(monkeypatch, terminal, arg
     monkeypatch.setattr(_common, "err", Console(file=screen, force_terminal=terminal,
                                                 width=150))
     monkeypatch.setattr(_common, "PROGRESS_DELAY_S", 0.0)  # every step drawn at once
-    r = udrill("drill", "--rock", "all", "--no-save", "--band-samples", "0", *args)
+    r = udrill("drill", "--rock", "all", "--no-save", "--band-samples", "2", *args)
     assert r.returncode == 0, r.stderr
     text = screen.getvalue()
     steps = ["rock 1/6 red-brick", "rock 2/6 sandstone", "rock 3/6 melaleuca-stone",
-             "rock 4/6 marble", "rock 5/6 green-rock", "rock 6/6 granite"]
+             "rock 4/6 marble", "rock 5/6 green-rock", "rock 6/6 granite",
+             "prediction bands: 0/12 evaluations", "prediction bands: 12/12 evaluations"]
     if shown:
         where = [text.find(s) for s in steps]
         assert all(w >= 0 for w in where) and where == sorted(where), text[-500:]
     else:
         assert "rock 1/6" not in text and "rock 6/6" not in text
+        assert "prediction bands" not in text
     if "--json" in args:
         json.loads(r.stdout)

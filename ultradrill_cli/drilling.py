@@ -556,8 +556,11 @@ def analyze(cfg: DrillConfig, *, progress=None) -> DrillResult:
         A validated config; ``simulation.drill`` and ``calibration`` choose the rocks, the
         durations and the constants.
     progress : callable, optional
-        Called as ``progress(i, n, rock_name)`` before the run on each rock: the i-th of n
-        (1-based). It only reports; the result does not depend on it.
+        Told what runs: ``progress("fit", 0, n)`` before the fit of the constants to n rocks
+        (``calibrate``), ``progress("rock", i, n, rock_name)`` before the run on each rock
+        (the i-th of n, 1-based), ``progress("bands", done, total)`` as the prediction bands'
+        runs finish (``done`` 0 before the first). It only reports; the result does not
+        depend on it.
 
     Returns
     -------
@@ -588,6 +591,8 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         if not measured or len(cfgs) < 3:
             raise ValueError("calibration needs three or more rocks with measured rates")
         step = cfg.simulation.drill.fit_beta_step
+        if progress is not None:
+            progress("fit", 0, len(cfgs))
         fitted = calibrate(cfgs, betas=tuple(np.round(np.arange(0.0, 9.0 + 1e-9, step), 10)))
         beta, kappa = fitted["threshold_factor"], fitted["crushing_factor"]
         calib = {"fitted": ["threshold_factor", "crushing_factor"], "source": "this run's fit",
@@ -609,7 +614,7 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
     runs = []
     for i, (name, c) in enumerate(zip(names, cfgs), 1):
         if progress is not None:
-            progress(i, len(cfgs), name)
+            progress("rock", i, len(cfgs), name)
         runs.append(run_rock(c))
     rows = [figures(c, r) for c, r in zip(cfgs, runs)]
     judged = {}
@@ -630,8 +635,9 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
     if len(cfgs) > 1 and (measured or d.band_samples > 0):
         from . import judging
 
+        bands = None if progress is None else (lambda k, n: progress("bands", k, n))
         jd = judging.judge(rows, cfgs, band_rate, d.band_samples if len(cfgs) > 1 else 0,
-                           d.band_seed, n_jobs=-1)
+                           d.band_seed, n_jobs=-1, progress=bands)
         for row in rows:
             row.update(jd["rocks"].get(row["rock"], {}))
         judged.update({k: v for k, v in jd.items()

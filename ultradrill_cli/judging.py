@@ -245,16 +245,19 @@ def rate_band(cfg: DrillConfig, n: int, seed: int, rate_fn: Callable[[DrillConfi
     return p05, p95, rates
 
 
-def _rates(cfgs: list[DrillConfig], rate_fn, n_jobs: int) -> np.ndarray:
-    return np.asarray(map_calls(functools.partial(_rate_or_nan, rate_fn), cfgs, jobs=n_jobs),
-                      float).reshape(len(cfgs))
+def _rates(cfgs: list[DrillConfig], rate_fn, n_jobs: int, progress=None) -> np.ndarray:
+    if progress is not None:
+        progress(0, len(cfgs))
+    done = None if progress is None else (lambda k: progress(k, len(cfgs)))
+    return np.asarray(map_calls(functools.partial(_rate_or_nan, rate_fn), cfgs, jobs=n_jobs,
+                                on_progress=done), float).reshape(len(cfgs))
 
 
 # --------------------------------------------------------------------------- the protocol
 
 def judge(rows: Sequence[dict], cfgs: Sequence[DrillConfig],
           rate_fn: Callable[[DrillConfig], float], n: int, seed: int,
-          n_jobs: int = 1) -> dict:
+          n_jobs: int = 1, progress: Callable[[int, int], None] | None = None) -> dict:
     """Bands and baseline for the rocks of a drill run.
 
     Parameters
@@ -274,6 +277,9 @@ def judge(rows: Sequence[dict], cfgs: Sequence[DrillConfig],
         ``rock.ranges`` gets no band (None).
     n_jobs : int
         joblib's n_jobs for the band runs.
+    progress : callable, optional
+        Called as ``progress(done, total)`` as the band runs finish (``done`` 0 before the
+        first). It only reports; the result does not depend on it.
 
     Returns
     -------
@@ -323,7 +329,8 @@ def judge(rows: Sequence[dict], cfgs: Sequence[DrillConfig],
         ranged = [i for i, c in enumerate(cfgs) if c.rock.ranges]
         samples = [band_configs(cfgs[i], n, seed) for i in ranged]
         # one pool for every rock's samples: the workers stay busy across rocks
-        rates = _rates([c for s in samples for c in s], rate_fn, n_jobs).reshape(len(ranged), n)
+        rates = _rates([c for s in samples for c in s], rate_fn, n_jobs,
+                       progress).reshape(len(ranged), n)
         for i, r in zip(ranged, rates):
             lo, hi = band(r)
             m = meas[i]

@@ -98,7 +98,8 @@ def in_worker() -> bool:
 
 
 def map_calls(fn: Callable[[Any], Any], items: Sequence, *, jobs: int = 1,
-              chunk: int | None = None) -> list:
+              chunk: int | None = None,
+              on_progress: Callable[[int], None] | None = None) -> list:
     """``[fn(item) for item in items]``, in the order of ``items``, run in loky workers.
 
     Parameters
@@ -113,6 +114,9 @@ def map_calls(fn: Callable[[Any], Any], items: Sequence, *, jobs: int = 1,
         inside a pool's worker (:func:`in_worker`) always in this process.
     chunk : int, optional
         Items per task. Default: about four tasks per worker.
+    on_progress : callable, optional
+        Called in this process with the number of items done so far, after each finished
+        task (each item, when they run in this process). It only reports.
 
     Returns
     -------
@@ -121,7 +125,12 @@ def map_calls(fn: Callable[[Any], Any], items: Sequence, *, jobs: int = 1,
     """
     items = list(items)
     if jobs == 1 or len(items) <= 1 or in_worker():
-        return [fn(item) for item in items]
+        out = []
+        for item in items:
+            out.append(fn(item))
+            if on_progress is not None:
+                on_progress(len(out))
+        return out
     from joblib import delayed
 
     workers = jobs if jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + jobs)
@@ -129,10 +138,15 @@ def map_calls(fn: Callable[[Any], Any], items: Sequence, *, jobs: int = 1,
     indexed = list(enumerate(items))
     chunks = [indexed[k:k + size] for k in range(0, len(indexed), size)]
     out: list = [None] * len(items)
+    done = 0
 
     def keep(pairs):
+        nonlocal done
         for i, value in pairs:
             out[i] = value
+        done += len(pairs)
+        if on_progress is not None:
+            on_progress(done)
 
     run_loky((delayed(_call_chunk_in_worker)(os.getpid(), fn, c) for c in chunks), jobs, keep)
     return out

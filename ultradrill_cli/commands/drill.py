@@ -72,13 +72,19 @@ def drill(config: ConfigArg = None, rock: RockOpt = None, calibrate: CalibrateOp
     if save_calibration is not None and rock_set:
         fail_usage("bad usage", "--save-calibration with --rock-set would store constants fitted "
                    "to edited rocks; save only a fit to the library's")
-    cfg, res = run("drill", config, sets, out, as_json, no_save, plot, progress=rock_count)
+    cfg, res = run("drill", config, sets, out, as_json, no_save, plot, progress=drill_step)
     if save_calibration is not None:
         save_fit(save_calibration, res)
 
 
-def rock_count(i: int, n: int, rock: str) -> str:
-    """The live line's step on a terminal: "rock 3/6 marble" (nothing for a single rock)."""
+def drill_step(stage: str, i: int, n: int, rock: str = "") -> str:
+    """The live line's step on a terminal (``drilling.analyze``'s progress): "fitting the
+    constants to 6 rocks", "rock 3/6 marble" (nothing for a single rock), "prediction
+    bands: 64/192 evaluations"."""
+    if stage == "fit":
+        return f"fitting the constants to {n} rocks, and leaving each out"
+    if stage == "bands":
+        return f"prediction bands: {i}/{n} evaluations"
     return f"rock {i}/{n} {rock}" if n > 1 else ""
 
 
