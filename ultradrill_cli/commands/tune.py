@@ -139,8 +139,7 @@ def tune(config: ConfigArg = None, param: ParamOpt = None, target: TargetOpt = N
                               scheduler=scheduler, previous=previous,
                               on_batch=lambda rows: (journal(path, rows), live.add(rows)))
         if problem.mode == "pareto":
-            run_pareto(problem, ev, path, yaml_path, base_raw, resolved, t_start, as_json,
-                       live)
+            run_pareto(problem, ev, path, yaml_path, base_raw, resolved, t_start, as_json, live)
             return
         outcome = solve(problem, ev, path, live=live)
         tuned = tuning.tuned_config_yaml(problem, outcome, base_raw, resolved, command_line())
