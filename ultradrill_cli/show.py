@@ -181,9 +181,10 @@ def print_wide(table, console, keep: int = 1) -> None:
 
     A right-justified column (numbers) is as wide as its widest number; any other cell
     (text) wraps at its words, and its column is as wide as its longest word (at most a
-    third of the console; a longer word folds); a long header folds. A table wider than the console is split into
-    several, one below the other, each repeating the first ``keep`` columns (the case, the
-    rock, the figure): the title heads the first, the caption ends the last."""
+    third of the console; a longer word folds); a long header folds. A table wider than the
+    console is split into several, one below the other, each repeating the first ``keep``
+    columns (the case, the rock, the figure): the title heads the first, the caption ends
+    the last."""
     import copy
 
     width = console.width
