@@ -454,7 +454,7 @@ def blow_table(summary: dict, console) -> None:
     if not e:
         return
     table = Table(title="one blow: rigid against elastic stem (docs/model.md 5.7.1)",
-                  title_justify="left")
+                  title_justify="left", caption_justify="left")
     for col, just in (("figure", "left"), ("rigid", "right"), ("elastic", "right"),
                       ("unit", "left")):
         table.add_column(col, justify=just)
