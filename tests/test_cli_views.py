@@ -69,3 +69,16 @@ def test_sweep_records_requirements_per_case(tmp_path):
         assert list(f["sweep/requirement_0"][()]) == [0.0, 1.0]
         assert all(v != v for v in f["sweep/requirement_1"][()])  # NaN: not evaluated
         assert list(f["sweep/requirements_pass"][()]) == [0.0, 1.0]
+
+
+def test_a_tunings_value_and_target_carry_the_tuned_figures_unit():
+    from rich.console import Console
+
+    from ultradrill_cli import show
+
+    console = Console(width=100, record=True)
+    show.figures_table("/tune", {"figure": "tip_amplitude_m", "value": 3.1e-5, "target": 5e-6,
+                                 "evaluations": 9}, console)
+    rows = {line.split("│")[1].strip(): line.split("│")[3].strip()
+            for line in console.export_text().splitlines() if line.count("│") >= 4}
+    assert rows["value"] == rows["target"] == "m" and rows["evaluations"] == ""

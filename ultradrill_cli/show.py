@@ -487,10 +487,13 @@ def figures_table(title: str, summary: dict, console) -> None:
     table.add_column("figure")
     table.add_column("value", justify="right")
     table.add_column("unit")
+    # a tuning's value, target and standard error are in the unit of the figure it tuned
+    tuned = _unit(summary["figure"]) if isinstance(summary.get("figure"), str) else ""
     for key, value in summary.items():
         if key in ("rocks", "calibration", "paper", "ledger_j"):
             continue
-        table.add_row(key, fmt(value), _unit(key))
+        unit = tuned if key in ("value", "target", "stderr") and tuned else _unit(key)
+        table.add_row(key, fmt(value), unit)
     print_wide(table, console)
     blow_table(summary, console)
     ledger_table(summary.get("rocks") or [], console)
