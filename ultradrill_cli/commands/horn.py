@@ -15,19 +15,19 @@ SHAPE_NAMES = ("uniform", "stepped", "conical", "exponential", "catenoidal", "ga
 FrequencyOpt = Annotated[Optional[str], typer.Option(
     "--frequency", help="Frequency to tune to (Hz, or with units: '20 kHz'). Default: the "
     "config's drive.frequency, else 16140 Hz (the prototype's resonance).",
-    show_default=False)]
+    show_default=False, metavar="F")]
 ShapeOpt = Annotated[Optional[list[str]], typer.Option(
     "--shape", help=f"Horn shape (repeatable): {', '.join(SHAPE_NAMES)}. Default: all.",
-    show_default=False)]
+    show_default=False, metavar="SHAPE")]
 D1Opt = Annotated[Optional[str], typer.Option(
     "--d1", help="Back (input) diameter (m, or with units). Default: the config's first horn "
-    "section's diameter.", show_default=False)]
+    "section's diameter.", show_default=False, metavar="D")]
 D2Opt = Annotated[Optional[str], typer.Option(
     "--d2", help="Tip (output) diameter (m, or with units). Default: the config's last horn "
-    "section's end diameter.", show_default=False)]
+    "section's end diameter.", show_default=False, metavar="D")]
 PngOpt = Annotated[Optional[Path], typer.Option(
     "--png", help="Figure of displacement and stress along each horn (PNG). Default: "
-    "runs/horn-<config>.png.", show_default=False)]
+    "runs/horn-<config>.png.", show_default=False, metavar="FILE.png")]
 
 DEFAULT_HZ = 16140.0
 
