@@ -109,6 +109,26 @@ def test_event_roots_are_scipys_brentq(coefs):
         assert fn(ec, 0, 2.0, 1e-13, xs) == 0.5 * 2.0 * (ref + 1.0)
 
 
+@pytest.mark.parametrize("rise", [0.5, 1e-3, 1e-6])
+def test_a_rise_shorter_than_the_first_sample_is_not_a_root_at_the_start(rise):
+    """g(x) = (x + 1)(rise - (x + 1)): 0 at the start, up, and back through 0 at
+    x + 1 = rise, which may lie before the first sample (x + 1 = 2/(4n)): the root is there,
+    not at the start (a block leaving the stem's top for nanoseconds)."""
+    from numpy.polynomial import chebyshev as cheb
+
+    nodes = 8
+    ec = np.zeros((1, R.P_C + nodes))
+    ec[0, R.P_NC] = nodes
+    poly = np.polynomial.Polynomial([0.0, rise, -1.0])          # in u = x + 1
+    c = cheb.poly2cheb(poly(np.polynomial.Polynomial([1.0, 1.0])).coef)
+    ec[0, R.P_C:R.P_C + len(c)] = c
+    xs = np.linspace(-1.0, 1.0, 4 * nodes + 1)
+    for fn in (R._first_root, python_twin(R._first_root)):
+        got = fn(ec, 0, 2.0, 1e-18, xs)        # local time on a piece of h = 2: s = x + 1
+        # to the rounding of the interpolant near x = -1 (1e-16) over the slope there (rise)
+        assert got == pytest.approx(rise, abs=1e-15 + 1e-15 / rise)
+
+
 def test_brent_step_is_the_event_solvers_brent():
     """:func:`motion.brent` (:func:`roots.brent_root_step` driven over a motion row) is
     scipy's ``brentq`` on that row."""

@@ -467,14 +467,41 @@ def _first_root(ec, r, h, tiny, xs):
     """First local time in ``(0, h]`` where the interpolant (row ``r`` of ``ec``) falls below
     ``-tiny`` (its value at 0 being >= -tiny), at its crossing of 0; -1 if it does not.
     Sampled at the points ``xs``, then Brent's method (:func:`roots.brent_root_step`) on the
-    first sign change: a dip below 0 between two samples is missed (not certified)."""
+    first sign change: a dip below 0 between two samples is missed (not certified). A function
+    that starts at 0, rises and falls back before the first sample (a block that leaves the
+    top for a few nanoseconds) is followed on finer grids towards the start."""
     prev = cheb_row(ec, r, xs[0])
     for i in range(1, xs.shape[0]):
         val = cheb_row(ec, r, xs[i])
         if val < -tiny:
-            if prev <= 0.0:
+            lo = xs[i - 1]
+            if prev <= 0.0 and i == 1:
+                # at the start the function is 0 (the caller found it not falling: it rises
+                # first); a rise shorter than the first sampling step is looked for on ever
+                # finer grids towards the start, down to 1e-15 of the piece
+                width = xs[1] - xs[0]
+                while prev <= 0.0 and width > 1e-15:
+                    width /= 32.0
+                    for k in range(1, 33):
+                        v = cheb_row(ec, r, xs[0] + k * width)
+                        if v > 0.0:
+                            lo, prev = xs[0] + k * width, v
+                            break
+                if prev > 0.0:       # the first negative sample after the rise
+                    step = width
+                    xi, val = lo + step, cheb_row(ec, r, lo + step)
+                    while val >= -tiny and xi < xs[1]:
+                        lo, prev = xi, val
+                        step *= 2.0
+                        xi = min(lo + step, xs[1])
+                        val = cheb_row(ec, r, xi)
+                    xpre, fpre, xcur, fcur = lo, prev, xi, val
+                else:
+                    return 0.0
+            elif prev <= 0.0:
                 return 0.5 * h * (xs[i - 1] + 1.0)
-            xpre, fpre, xcur, fcur = xs[i - 1], prev, xs[i], val
+            else:
+                xpre, fpre, xcur, fcur = xs[i - 1], prev, xs[i], val
             xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
             for _ in range(100):
                 done, xpre, fpre, xcur, xblk, fblk, spre, scur = brent_root_step(
