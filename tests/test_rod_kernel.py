@@ -129,6 +129,26 @@ def test_a_rise_shorter_than_the_first_sample_is_not_a_root_at_the_start(rise):
         assert got == pytest.approx(rise, abs=1e-15 + 1e-15 / rise)
 
 
+def test_the_end_nodes_of_a_sliver_piece_read_their_own_side_of_a_jump():
+    """A piece of 8.6 ps between two breakpoints at 2.4 ms (they occur: two breakpoints of
+    different origin nearly meet): its last node sits on a jump of the arriving wave and must
+    read the piece on its left. A hair of 1e-9 of the half-piece (4e-21 s) is below the unit in
+    the last place of the time (4e-19 s): the node read the right side, across the jump."""
+    nodes = 8
+    b = 2.4e-3
+    rows = np.zeros((2, R.P_C + nodes))
+    rows[0, [R.P_T0, R.P_T1, R.P_HARD, R.P_NC]] = b - 1e-5, b, 1.0, 1
+    rows[1, [R.P_T0, R.P_T1, R.P_HARD, R.P_NC]] = b, b + 1e-5, 1.0, 1
+    rows[0, R.P_C], rows[1, R.P_C] = -31.5, -40.0          # constant on each side of the jump
+    h = 8.6e-12
+    t = (b - h) + h * (np.linspace(-1.0, 1.0, nodes) + 1.0) / 2.0
+    assert t[-1] == b
+    for fn in (R._values, python_twin(R._values)):
+        out = np.empty(nodes)
+        fn(rows, np.array([0, 1]), 2, t, out)
+        assert np.all(out == -31.5)
+
+
 def test_brent_step_is_the_event_solvers_brent():
     """:func:`motion.brent` (:func:`roots.brent_root_step` driven over a motion row) is
     scipy's ``brentq`` on that row."""

@@ -577,7 +577,11 @@ def _values(pieces, idx, m, t, out):
     mid = 0.5 * (t[0] + t[n - 1])
     for j in range(n):
         out[j] = 0.0
-        pick = t[j] + 1e-9 * (mid - t[j])
+        # a hair towards the middle: at least a few units of the last place of t (a piece of
+        # picoseconds between two breakpoints, at a time of milliseconds), never past it
+        off = abs(mid - t[j])
+        hair = min(0.5 * off, max(1e-9 * off, 8.9e-16 * abs(t[j])))
+        pick = t[j] + (hair if mid > t[j] else -hair)
         k = m - 1
         while k >= 0 and pieces[idx[k], P_T0] > pick:
             k -= 1
