@@ -34,7 +34,8 @@ class _Result:
     message: str = "ok"
 
     def summary(self) -> dict:
-        return {"ishigami_y": self.y}
+        # and a solver's check on itself, varying by rounding: not a result to rank
+        return {"ishigami_y": self.y, "energy_balance_error": 1e-15 * abs(self.y)}
 
 
 def _ishigami_solve(cfg):
@@ -94,6 +95,11 @@ def test_ishigami_morris_ranking(tmp_path, ishigami_solver):
     out = _sweep(tmp_path, "morris", 60)
     r = udrill("sensitivity", out, "--json", "--no-store")
     assert r.returncode == 0, r.stderr
+    # without --figure every varying figure but the solver's checks on itself
+    assert [x["figure"] for x in json.loads(r.stdout)["results"]] == ["ishigami_y"]
+    asked = udrill("sensitivity", out, "--json", "--no-store", "--figure", "energy_balance_error")
+    assert asked.returncode == 0 and \
+        [x["figure"] for x in json.loads(asked.stdout)["results"]] == ["energy_balance_error"]
     res = json.loads(r.stdout)["results"][0]
     assert res["method"] == "morris" and res["cases"] == 60 * 4
     mu = {k: v["mu_star"] for k, v in res["indices"].items()}

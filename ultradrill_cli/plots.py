@@ -34,6 +34,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .config import field_unit as input_unit  # noqa: E402  (a config field's SI unit)
+from .result import is_check  # noqa: E402  (a solver's check on itself)
 from .store import text_of  # noqa: E402
 
 DPI = 120
@@ -657,13 +658,6 @@ def sweep_figure(sw: SweepData, output: str) -> Figure:
         draw_sweep(ax, sw, output)
         fig.suptitle(_sweep_title(sw), fontsize=9, color="0.35")
     return fig
-
-
-def is_check(name: str) -> bool:
-    """A solver's check on itself (an energy balance's or a fit's error, a residual), not a
-    result of the design: left out of a sweep's overview unless asked for (its spread is the
-    solver's rounding, e.g. an energy balance of 1e-15)."""
-    return name.endswith("_error") or "residual" in name or name.startswith("truncated")
 
 
 def sweep_overview_figure(sw: SweepData, outputs: list[str] | None = None) -> Figure:

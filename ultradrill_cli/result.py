@@ -169,3 +169,12 @@ def _numbers(value, path: str = "", name: str = ""):
     if isinstance(value, (list, tuple)):
         for i, v in enumerate(value):
             yield from _numbers(v, f"{path}[{i}]", name)
+
+
+def is_check(name: str) -> bool:
+    """Whether a summary figure is a solver's check on itself (an energy or force balance's
+    error, a residual), not a result of the design: a sweep's overview and a sensitivity
+    analysis leave it out unless asked for (its spread is the solver's rounding, e.g. an
+    energy balance of 1e-15). A fit's ``log_error`` is a result."""
+    return (name.endswith(("balance_error", "check_error", "energy_error"))
+            or "residual" in name or name.startswith("truncated"))

@@ -75,6 +75,7 @@ def analyse(file: Path, figure, method, resamples: int, conf_level: float,
     is not a sweep made for them."""
     from .. import sensitivity as sa
     from .. import store
+    from ..result import is_check
     from ..sweep import Plan
 
     try:
@@ -86,8 +87,9 @@ def analyse(file: Path, figure, method, resamples: int, conf_level: float,
     inputs = {f"input_{p.name}" for p in plan.params} | {p.name for p in plan.params}
     try:
         sa.method_for(plan.sample, method)
+        # without --figure: every figure that varies, less the solvers' checks on themselves
         names = figure or [f for f in sa.numeric_figures(columns, inputs)
-                           if _varies(columns[f])]
+                           if _varies(columns[f]) and not is_check(f)]
         missing = [f for f in names if f not in columns]
         if missing:
             raise sa.SensitivityError(f"not a figure of this sweep: {', '.join(missing)}")
