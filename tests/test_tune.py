@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from pathlib import Path
 
 import h5py
 import pytest
@@ -97,6 +98,15 @@ def test_rod_length_for_a_resonance_is_c_over_2f(tmp_path, method):
     assert res["parameters"]["transducer.horn[0].length"] == pytest.approx(exact, abs=3e-12)
     assert res["value"] == pytest.approx(f, rel=1e-11)
     assert res["evaluations"] <= 15
+
+
+def test_the_tuned_config_lands_beside_the_history_by_default(tmp_path):
+    out = tmp_path / "sub" / "h.h5"
+    out.parent.mkdir()
+    res, _ = tune_json("--param", "voltage=1:50", "--target", "tip_amplitude_m=22um",
+                       "--out", out, *FAST, cwd=tmp_path)
+    assert res["converged"] and Path(res["output_config"]) == out.with_suffix(".yaml")
+    assert out.with_suffix(".yaml").is_file() and not (tmp_path / "runs").exists()
 
 
 def test_the_tuned_yaml_gives_the_tuned_figure_again(tmp_path):

@@ -95,8 +95,9 @@ ResumeOpt = Annotated[Optional[Path], typer.Option(
     "problem: its evaluations are reused, not recomputed; it is rewritten with the whole "
     "history.", show_default=False, metavar="FILE.h5")]
 OutConfigOpt = Annotated[Optional[Path], typer.Option(
-    "--out-config", help="The tuned config (YAML). Default: runs/tune-<config>-<UTC "
-    "time>.yaml.", show_default=False, metavar="FILE.yaml")]
+    "--out-config", help="The tuned config (YAML). Default: beside the history file "
+    "(--out FILE.h5: FILE.yaml), else runs/tune-<config>-<UTC time>.yaml.", show_default=False,
+    metavar="FILE.yaml")]
 OutOpt = Annotated[Optional[Path], typer.Option(
     "--out", help="HDF5 history file. Default: runs/tune-<config>-<UTC time>.h5 (with "
     "--resume: the resumed file).", show_default=False, metavar="FILE")]
@@ -160,7 +161,10 @@ def output_paths(name: str, no_save: bool, out: Optional[Path], resume: Optional
                    "as its history and tuned configs; give --out instead")
     stamp = store.utc_stamp()
     path = None if no_save else out or resume or Path("runs") / f"tune-{name}-{stamp}.h5"
-    yaml_path = out_config or (None if no_save else Path("runs") / f"tune-{name}-{stamp}.yaml")
+    # the tuned config beside the history file it comes from (the run's outputs together)
+    yaml_path = out_config or (None if no_save else
+                               path.with_suffix(".yaml") if (out or resume) else
+                               Path("runs") / f"tune-{name}-{stamp}.yaml")
     return path, yaml_path
 
 
