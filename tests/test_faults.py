@@ -557,3 +557,16 @@ def test_ctrl_c_or_sigterm_during_a_single_run_says_interrupted_and_exits_130(tm
     assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "interrupted" and "Traceback" not in err, err
     assert not out.exists() and list(tmp_path.iterdir()) == []    # no half-written file
+
+
+def test_a_reader_that_leaves_early_is_not_a_solver_failure():
+    # `udrill drill | head -1`: stdout closed before the table is written; Click would exit 1
+    # (a solver's failure): udrill exits 141 (128 + SIGPIPE, as a shell reports a writer
+    # stopped by it), with no traceback
+    proc = subprocess.Popen([PY, "-m", "ultradrill_cli", "impedance", "--no-save"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()
+    err = proc.stderr.read()
+    proc.wait(timeout=120)
+    assert proc.returncode == 141, err
+    assert "Traceback" not in err and "BrokenPipe" not in err, err

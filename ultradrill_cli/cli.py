@@ -10,6 +10,7 @@ failure, 2 bad config or usage, 3 some sweep cases failed, 130 interrupted.
 from __future__ import annotations
 
 import gc
+import os
 import signal
 import sys
 import warnings
@@ -89,6 +90,8 @@ def main(
 
 #: the youngest generation's collection threshold in a udrill process (Python's default: 700)
 GC_YOUNG_THRESHOLD = 20_000
+EXIT_BROKEN_PIPE = 141
+"""Exit code when the reader of stdout has gone (128 + SIGPIPE, as a shell reports it)."""
 
 
 def _terminated(signum, frame) -> None:
@@ -121,6 +124,11 @@ def entry() -> None:
     except KeyboardInterrupt:
         err.print("interrupted")
         sys.exit(EXIT_INTERRUPTED)
+    except BrokenPipeError:
+        # the reader of stdout left (`udrill drill | head -1`): nothing more to say; the exit
+        # code of a writer that SIGPIPE stopped, 128 + 13, not a solver's failure
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(EXIT_BROKEN_PIPE)
     except SystemExit as exc:
         # Typer turns a Ctrl-C that no command handled into a silent exit 130 (typer.Exit from
         # the KeyboardInterrupt): say so. A command that handled it (sweep, tune) has said what
@@ -128,6 +136,9 @@ def entry() -> None:
         cause = getattr(exc.__context__, "__cause__", None)
         if exc.code == EXIT_INTERRUPTED and isinstance(cause, KeyboardInterrupt):
             err.print("interrupted")
+        if isinstance(exc.__context__, BrokenPipeError):
+            # Click turns a closed stdout into exit 1, which reads as a solver's failure
+            sys.exit(EXIT_BROKEN_PIPE)
         raise
     finally:
         # the command is over (its result written or refused): a Ctrl-C while the interpreter
