@@ -418,3 +418,14 @@ def test_the_sweep_overview_leaves_out_the_solvers_checks_on_themselves(files):
     asked = plots.sweep_overview_figure(sw, checks[:1])
     assert drawn(asked) == set(checks[:1])
     plt_close(asked)
+
+
+def test_an_output_that_repeats_a_swept_input_is_not_a_result():
+    # a contact sweep over pressure_index: the summary's pressure_index_n is the input again
+    n = np.array([-0.5, 0.0, 0.5])
+    sw = plots.SweepData(
+        solver="contact", sample="grid",
+        params=[plots.SweepParam("pressure_index", "simulation.contact.pressure_index", n, "")],
+        outputs={"pressure_index_n": n.copy(), "centre_pressure_pa": np.array([1.0, 2.0, 3.5])},
+        units={}, status=np.zeros(3, int))
+    assert plots.sweep_outputs(sw) == ["centre_pressure_pa"]

@@ -488,7 +488,7 @@ def return_map_figure(data: GroupData) -> Figure:
         if len(ph) >= 2:
             sc = ax.scatter(ph[:-1], ph[1:], c=np.arange(len(ph) - 1), cmap="viridis", s=22,
                             gid="return_map")
-            fig.colorbar(sc, ax=ax, label="impact number n")
+            fig.colorbar(sc, ax=ax, label="impact number n", ticks=MaxNLocator(integer=True))
         else:
             ax.text(180, 180, f"{len(ph)} stem impact(s): no return map", ha="center",
                     va="center", fontsize=11, color="0.3")
@@ -520,15 +520,22 @@ MAIN_OUTPUTS = {
 
 def sweep_outputs(sw: SweepData) -> list[str]:
     """Numeric outputs that vary over the finished cases (a quantity the sweep does not
-    change, such as ``simulated_time_s``, is not a result of it), the solver's main ones
-    first; with a single finished case, its finite outputs."""
+    change, such as ``simulated_time_s``, is not a result of it, nor one that repeats a swept
+    input), the solver's main ones first; with a single finished case, its finite outputs."""
     def varies(v):
         # a spread within 1e-9 of the magnitude is the solvers' own accuracy, not a result
         # (the elastic stem's peak force is independent of its length, computed to ~1e-12)
         f = v[np.isfinite(v)]
         return f.size > 1 and np.ptp(f) > 1e-9 * max(np.max(np.abs(f)), 1e-300)
 
-    finite = [k for k, v in sw.outputs.items() if np.any(np.isfinite(v))]
+    def echo(v):
+        # the summary repeating a swept input (pressure_index_n of a pressure_index sweep):
+        # a line of itself against itself, not a result
+        return any(p.categories is None and v.shape == p.values.shape
+                   and np.allclose(v, p.values, rtol=1e-12, atol=0.0, equal_nan=False)
+                   for p in sw.params)
+
+    finite = [k for k, v in sw.outputs.items() if np.any(np.isfinite(v)) and not echo(v)]
     single = max((int(np.isfinite(v).sum()) for v in sw.outputs.values()), default=0) <= 1
     have = finite if single else [k for k in finite if varies(sw.outputs[k])]
     main = [k for k in MAIN_OUTPUTS.get(sw.solver, []) if k in have]
