@@ -44,6 +44,7 @@ ALIASES: dict[str, tuple[str, str]] = {
     "stem_diameter": ("stem.diameter", "impact"),
     "stem_length": ("stem.length", "contact"),
     "block_velocity": ("simulation.contact.block_velocity", "contact"),
+    "pressure_index": ("simulation.contact.pressure_index", "contact"),
     "horn_length": ("transducer.horn[-1].length", "impedance"),
     "rings": ("transducer.stack.rings", "impedance"),
 }
