@@ -87,20 +87,21 @@ NQ = len(QUANTITIES)
 
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
 S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
-    S_RADIATED, S_RELAX_N, S_RELAX_T = range(14)
-S_SIZE = 14
+    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS = range(15)
+S_SIZE = 15
 
 # an end's parameters
-E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP = range(9)
-E_SIZE = 9
+E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1 = \
+    range(12)
+E_SIZE = 12
 
 TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
 TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
 FOOT_FREE, FOOT_WALL, FOOT_SPRING, FOOT_ROCK = range(4)
 FOOT_KINDS = ("free", "wall", "spring", "rock")
 PH_CONTACT, PH_FREE, PH_K1, PH_K2 = range(4)
-EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD = range(5)
-EVENT_NAMES = ("contact", "separation", "release", "crush", "unload")
+EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD, EV_HORN = range(6)
+EVENT_NAMES = ("contact", "separation", "release", "crush", "unload", "horn")
 WHERE_TOP, WHERE_FOOT = 0, 1
 
 # the run's context: limits in, counters out
@@ -281,11 +282,16 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
         out[:] = -a
         if kind == TOP_FREE:
             return 0
-        quant[S_MASS_V, :] = st[S_MASS_V]
-        quant[S_MASS_X, :] = st[S_MASS_X] + st[S_MASS_V] * s
+        g = ep[E_GRAV]              # the block's own flight, under gravity (down +)
+        quant[S_MASS_V, :] = st[S_MASS_V] + g * s
+        quant[S_MASS_X, :] = st[S_MASS_X] + st[S_MASS_V] * s + 0.5 * g * s * s
         evg[0, :] = quant[S_W] - quant[S_MASS_X]          # gap, rod top below the mass
         evk[0] = EV_CONTACT
-        return 1
+        if math.isinf(ep[E_HORN]):
+            return 1
+        evg[1, :] = quant[S_MASS_X] - ep[E_HORN]          # gap, the still horn above the mass
+        evk[1] = EV_HORN
+        return 2
     if kind != TOP_MASS:
         if kind == TOP_INCIDENT:
             out[:] = hv
@@ -300,8 +306,8 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
         return 0
     m, kc = ep[E_MASS], ep[E_KC]
     if math.isinf(kc):
-        # (M63): m V' = -N with N = Z V + 2 g:  V' = -(Z/m) V - (2/m) g
-        big_v = _scalar_ode(-z / m, -2.0 * a / m, st[S_MASS_V], h, q)
+        # (M63): m V' = m g - N with N = Z V + 2 a:  V' = -(Z/m) V - (2/m) a + g
+        big_v = _scalar_ode(-z / m, -2.0 * a / m + ep[E_GRAV], st[S_MASS_V], h, q)
         x = st[S_MASS_X] + h * (q @ big_v)
         out[:] = z * big_v + a
         quant[S_N, :] = z * big_v + 2.0 * a
@@ -317,6 +323,7 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
     a_mat[0, 0], a_mat[0, 1], a_mat[1, 0], a_mat[1, 1] = -kc / z, kc, -1.0 / m, 0.0
     forcing = np.zeros((2, a.shape[0]))
     forcing[0, :] = 2.0 * kc / z * a
+    forcing[1, :] = ep[E_GRAV]
     y0 = np.empty(2)
     y0[0], y0[1] = st[S_N], st[S_MASS_V]
     y = _collocate(a_mat, forcing, y0, h, q)
@@ -414,7 +421,13 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk, tn):
 
 @njit
 def _top_event(ep, st, kind):
-    """The top's state after ``separation`` or ``contact``."""
+    """The top's state after ``separation``, ``contact`` or ``horn`` (the mass strikes the
+    still horn: Newton's restitution, eq. 11 with the horn at rest)."""
+    if kind == EV_HORN:
+        v = st[S_MASS_V]
+        st[S_HORN_LOSS] += 0.5 * ep[E_MASS] * v * v * (1.0 - ep[E_A1] * ep[E_A1])
+        st[S_MASS_V] = -ep[E_A1] * v
+        return
     st[S_PHASE] = PH_FREE if kind == EV_SEPARATION else PH_CONTACT
     st[S_N] = 0.0
     if math.isinf(ep[E_KC]):
@@ -861,13 +874,21 @@ class Top:
     """The rod's top.  ``kind``: ``"mass"`` (``mass`` kg at ``velocity`` m/s down, touching the
     top at t = 0; ``contact_stiffness`` N/m, ``inf`` for direct contact), ``"free"``, or a
     prescribed ``history`` (pieces): ``"incident"`` (the force wave sent down, N; the top
-    absorbs what arrives), ``"force"`` (compressive force on the top, N), ``"velocity"`` (m/s)."""
+    absorbs what arrives), ``"force"`` (compressive force on the top, N), ``"velocity"`` (m/s).
+
+    The mass may start ``gap`` (m) above the top, in flight; it falls under ``gravity`` (m/s^2,
+    down; 0: none) and, ``horn_gap`` (m) above its start, meets a still horn (a rigid face)
+    that returns it with the restitution ``restitution`` (eq. 11 with the horn at rest)."""
 
     kind: str = "mass"
     mass: float = 0.005
     velocity: float = 1.0
     contact_stiffness: float = math.inf
     history: tuple = ()
+    gap: float = 0.0
+    gravity: float = 0.0
+    horn_gap: float = math.inf
+    restitution: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -916,7 +937,8 @@ class RodResult:
     """The run: event table, window-edge ledger, exact pieces, dense samples, counters.
 
     Ledger at the window edges ``t_win`` (every transit time ``tau``):
-    ``rod_energy`` (kinetic + strain, J, (M66)), ``rod_momentum`` (N s, down), ``mass_energy``,
+    ``rod_energy`` (kinetic + strain, J, (M66)), ``rod_momentum`` (N s, down), ``mass_energy``
+    (the mass's kinetic energy, its potential ``-m g X`` and what its horn impacts took),
     ``top_spring_energy``, ``foot_spring_energy`` (elastic energy in the foot's spring or rock),
     ``foot_work`` (work done on the foot's spring or rock, J), ``dissipation`` (the rock's, J,
     (M51)), ``radiated`` (the foot's dashpot, J, (M68)); the foot's balance is
@@ -1002,6 +1024,18 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
             raise ValueError(f"unknown top kind {top.kind!r}")
         ep[E_KIND], ep[E_MASS], ep[E_KC] = TOP_KINDS.index(top.kind), top.mass, \
             top.contact_stiffness
+        if not (top.gap >= 0.0 and top.horn_gap > 0.0 and 0.0 <= top.restitution <= 1.0
+                and math.isfinite(top.gravity)):
+            raise ValueError("top: gap must be >= 0, horn_gap > 0, restitution in [0, 1] and "
+                             f"gravity finite; got gap={top.gap!r}, horn_gap={top.horn_gap!r}, "
+                             f"restitution={top.restitution!r}, gravity={top.gravity!r}")
+        if (top.gap > 0.0 or top.gravity != 0.0 or math.isfinite(top.horn_gap)) \
+                and top.kind != "mass":
+            raise ValueError(f"top: gap, gravity and horn_gap need a mass top, not {top.kind!r}")
+        # positions down the rod from its top at t = 0: the mass starts at -gap, the horn's
+        # face is horn_gap above it
+        ep[E_GRAV], ep[E_A1] = top.gravity, top.restitution
+        ep[E_HORN] = -(top.gap + top.horn_gap) if math.isfinite(top.horn_gap) else -math.inf
     else:
         if foot.kind not in FOOT_KINDS:
             raise ValueError(f"unknown foot kind {foot.kind!r}")
@@ -1067,7 +1101,10 @@ def solve(p: RodParams) -> RodResult:
     integrals = _kernel(_integrals, p.kernel)
     z, tau = rod.impedance, rod.transit_time
     hist_peak = max([float(np.abs(pc.c).sum()) for pc in top.history] + [0.0])
-    scale = max(z * abs(top.velocity) if top.kind == "mass" else 0.0, z * abs(p.rod_velocity),
+    fall = (2 * abs(top.gravity) * (top.gap + (top.horn_gap if math.isfinite(top.horn_gap)
+                                               else 0.0)) if top.kind == "mass" else 0.0)
+    scale = max(z * math.sqrt(top.velocity ** 2 + fall) if top.kind == "mass" else 0.0,
+                z * abs(p.rod_velocity),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
     rate_max = max(_rates(top, foot, z))
     x, to_coef, q, xs, gauss_x, gauss_w = _basis(p.nodes)
@@ -1079,6 +1116,8 @@ def solve(p: RodParams) -> RodResult:
     ep_top, ep_foot = _end_params(top, None), _end_params(None, foot)
     top_st, foot_st = np.zeros(S_SIZE), np.zeros(S_SIZE)
     top_st[S_PHASE], top_st[S_MASS_V] = PH_CONTACT, top.velocity
+    if top.kind == "mass" and top.gap > 0.0:        # in flight, gap above the top
+        top_st[S_PHASE], top_st[S_MASS_X] = PH_FREE, -top.gap
     foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_FREE
     if foot.kind == "rock":     # touching virgin rock, unloaded
         foot_st[S_PHASE] = PH_K1 if foot.threshold == 0.0 else PH_K2
@@ -1099,7 +1138,9 @@ def solve(p: RodParams) -> RodResult:
         up1, up2 = integrals(sent_up, len(sent_up), gauss_x, gauss_w)
         rod_e = (down2 + up2) / z
         mom = down1 - up1
-        mass_e = 0.5 * top.mass * top_st[S_MASS_V] ** 2 if top.kind == "mass" else 0.0
+        # the mass's kinetic and potential energy (down +), and what its horn impacts took
+        mass_e = (0.5 * top.mass * top_st[S_MASS_V] ** 2 - top.mass * top.gravity
+                  * top_st[S_MASS_X] + top_st[S_HORN_LOSS] if top.kind == "mass" else 0.0)
         top_spring = (top_st[S_N] ** 2 / (2 * top.contact_stiffness)
                       if top.kind == "mass" and top_st[S_PHASE] == PH_CONTACT
                       and not math.isinf(top.contact_stiffness) else 0.0)

@@ -1,0 +1,102 @@
+"""The rod's top as the free mass's stage (docs/model.md 5.7, wiring step 4): the block in
+flight under gravity, landing on the stem's top, and a still horn above it that returns it
+with Newton's restitution. Against closed forms (the free fall's landing, Saint-Venant's
+pulse with gravity, the horn's bounce) and the energy of hundreds of events."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from ultradrill_cli import rod as R
+from ultradrill_cli.jit import compiling
+
+STEEL = R.Rod(length=0.1, area=math.pi * 3e-3 ** 2, density=7850.0, youngs_modulus=2.0e11)
+Z, TAU = STEEL.impedance, STEEL.transit_time
+M = 0.005
+
+
+def run(top, foot, duration, **kw):
+    res = R.solve(R.RodParams(STEEL, top, foot, duration=duration, **kw))
+    assert res.status == 0, res.message
+    return res
+
+
+def first(res, kind):
+    i = list(res.event_kind).index(kind)
+    return res.event_t[i], res.event_value[i]
+
+
+@pytest.mark.parametrize("v0, gap, g", [(0.5, 5e-6, 2e3), (0.0, 2e-6, 1e4), (-0.1, 1e-6, 5e4)])
+def test_the_falling_block_lands_at_the_closed_form_time_and_speed(v0, gap, g):
+    """Released gap above the resting top at v0 (down +) under g: it lands at
+    v_c = sqrt(v0^2 + 2 g gap) after (v_c - v0)/g; then, in direct contact and until the foot's
+    reflection returns, N = m g + (Z v_c - m g) exp(-Z s / m) (Saint-Venant with gravity)."""
+    res = run(R.Top(kind="mass", mass=M, velocity=v0, gap=gap, gravity=g),
+              R.Foot(kind="wall"), 4 * TAU)
+    v_c = math.sqrt(v0 * v0 + 2 * g * gap)
+    t_c, _ = first(res, "contact")
+    assert t_c == pytest.approx((v_c - v0) / g, rel=1e-12)
+    s = np.linspace(0.0, 2 * TAU, 41)[1:-1]
+    np.testing.assert_allclose(R.evaluate(res.top_pieces, "N", t_c + s),
+                               M * g + (Z * v_c - M * g) * np.exp(-Z * s / M),
+                               rtol=1e-10, atol=1e-12 * Z * v_c)
+
+
+@pytest.mark.parametrize("alpha1", [1.0, 0.6])
+def test_the_still_horn_returns_the_block_with_its_restitution(alpha1):
+    """Thrown up at v0 from 1 um above the top towards a horn d above it, under g: it meets the
+    horn after t_h = (v0 - sqrt(v0^2 - 2 g d))/g at v_h = v0 - g t_h, and leaves it at
+    alpha1 v_h down (eq. 11 with the horn at rest)."""
+    v0, d, g = 0.5, 3e-6, 2e3
+    res = run(R.Top(kind="mass", mass=M, velocity=-v0, gap=1e-6, gravity=g, horn_gap=d,
+                    restitution=alpha1), R.Foot(kind="wall"), 2 * TAU)
+    t_h = (v0 - math.sqrt(v0 * v0 - 2 * g * d)) / g
+    v_h = v0 - g * t_h
+    t, _ = first(res, "horn")
+    assert t == pytest.approx(t_h, rel=1e-12)
+    after = R.evaluate(res.top_pieces, "V", [t * (1 + 1e-9)])[0]
+    assert after == pytest.approx(alpha1 * v_h, rel=1e-6)
+
+
+@pytest.mark.parametrize("alpha1", [1.0, 0.6])
+def test_energy_over_hundreds_of_events_between_a_still_horn_and_the_stem(alpha1):
+    """The block bounces between a still horn and the stem's top (behind a contact spring,
+    1e8 N/m), the stem held on the rock's elastic line (a bilateral spring k2): hundreds of
+    landings, separations and horn impacts in 600 transits. The block's kinetic and potential
+    energy, the stem's waves, the springs and the horn's restitution losses add up to the
+    initial energy at every transit time."""
+    top = R.Top(kind="mass", mass=M, velocity=0.5, gap=5e-6, gravity=2e3, horn_gap=10e-6,
+                restitution=alpha1, contact_stiffness=1e8)
+    res = run(top, R.Foot(kind="spring", stiffness=3.5e8), 600 * TAU, max_pieces=10 ** 7)
+    kinds = Counter(res.event_kind)
+    assert kinds["contact"] >= 50 and kinds["separation"] >= 50 and kinds["horn"] >= 3
+    if alpha1 == 1.0:
+        assert len(res.event_t) >= 200
+    led = res.ledger
+    e0 = 0.5 * M * 0.5 ** 2 + M * 2e3 * 5e-6            # from the top's level: -m g X, X = -gap
+    assert led["total_energy"][0] == pytest.approx(e0, rel=1e-15)
+    assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-11 * e0
+
+
+@pytest.mark.skipif(not compiling(), reason="numba missing or disabled")
+def test_compiled_and_uncompiled_agree_with_gravity_and_a_horn():
+    args = (STEEL, R.Top(kind="mass", mass=M, velocity=0.5, gap=5e-6, gravity=2e3,
+                         horn_gap=10e-6, restitution=0.8, contact_stiffness=1e8),
+            R.Foot(kind="spring", stiffness=3.5e8))
+    a = R.solve(R.RodParams(*args, duration=40 * TAU, kernel="python"))
+    b = R.solve(R.RodParams(*args, duration=40 * TAU, kernel="numba"))
+    assert list(a.event_kind) == list(b.event_kind) and len(a.event_t) >= 10
+    np.testing.assert_allclose(b.event_t, a.event_t, rtol=0, atol=1e-12 * TAU)
+    np.testing.assert_allclose(b.ledger["total_energy"], a.ledger["total_energy"], rtol=1e-12)
+
+
+def test_bad_block_flight_is_refused():
+    foot = R.Foot(kind="wall")
+    for top in (R.Top(kind="mass", gap=-1e-6), R.Top(kind="mass", horn_gap=0.0),
+                R.Top(kind="mass", restitution=1.5), R.Top(kind="free", gravity=9.81)):
+        with pytest.raises(ValueError, match="top:"):
+            R.solve(R.RodParams(STEEL, top, foot, rod_velocity=1.0, duration=TAU))
