@@ -100,3 +100,32 @@ def test_bad_block_flight_is_refused():
                 R.Top(kind="mass", restitution=1.5), R.Top(kind="free", gravity=9.81)):
         with pytest.raises(ValueError, match="top:"):
             R.solve(R.RodParams(STEEL, top, foot, rod_velocity=1.0, duration=TAU))
+
+
+def test_a_force_on_the_top_sends_its_step_and_the_wall_doubles_it():
+    """A constant force F0 on the free top from t = 0, the foot on a wall: the top sends
+    f = F0 - a, the wall meets the step at tau and holds 2 F0 until 3 tau (the top's
+    reflection of it, f = F0 - F0 = 0, arriving then)."""
+    f0 = 6.0
+    res = run(R.Top(kind="free", force=f0), R.Foot(kind="wall"), 2.9 * TAU)
+    s = np.linspace(1.01, 2.89, 30) * TAU
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", s), 2 * f0, rtol=1e-12)
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", [0.5 * TAU]), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("radiation", [0.0, 315.0])
+def test_energy_with_the_stem_pressed_on_the_unilateral_rock(radiation):
+    """The block bouncing between a still horn and the top (contact spring 1e8 N/m), the stem
+    pressed by 6 N on the unilateral elastic rock (its k2 line, no crushing), with or without
+    the foot's radiation (booked as the foot's work): the total energy holds at every
+    transit."""
+    top = R.Top(kind="mass", mass=M, velocity=0.5, gap=5e-6, gravity=2e3, horn_gap=10e-6,
+                restitution=1.0, contact_stiffness=1e8, force=6.0)
+    foot = R.Foot(kind="rock", k1=3.5e8, k2=3.5e8, threshold=0.0, removal=False,
+                  damping=radiation)
+    res = run(top, foot, 300 * TAU, max_pieces=10 ** 7)
+    kinds = Counter(res.event_kind)
+    assert kinds["contact"] >= 20 and kinds["horn"] >= 2
+    led = res.ledger
+    e0 = led["total_energy"][0]
+    assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-11 * (0.5 * M * 0.5 ** 2)

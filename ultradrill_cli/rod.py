@@ -91,9 +91,9 @@ S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITT
 S_SIZE = 15
 
 # an end's parameters
-E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1 = \
-    range(12)
-E_SIZE = 12
+E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1, \
+    E_F0 = range(13)
+E_SIZE = 13
 
 TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
 TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
@@ -274,12 +274,13 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
     """The top on one piece: ``a`` the wave arriving from below, ``hv`` the prescribed history
     (node values)."""
     kind = int(ep[E_KIND])
+    f0 = ep[E_F0]                   # a constant force pressing on the top (N, compressive)
     if kind == TOP_FREE or (kind == TOP_MASS and st[S_PHASE] == PH_FREE):
-        v = -2.0 * a / z                                   # free end: f = -g
+        out[:] = f0 - a                                    # free end under f0: f + g = f0
+        v = (out - a) / z
         quant[S_N, :] = 0.0
         quant[S_VEL, :] = v
         quant[S_W, :] = st[S_W] + h * (q @ v)
-        out[:] = -a
         if kind == TOP_FREE:
             return 0
         g = ep[E_GRAV]              # the block's own flight, under gravity (down +)
@@ -306,11 +307,12 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
         return 0
     m, kc = ep[E_MASS], ep[E_KC]
     if math.isinf(kc):
-        # (M63): m V' = m g - N with N = Z V + 2 a:  V' = -(Z/m) V - (2/m) a + g
-        big_v = _scalar_ode(-z / m, -2.0 * a / m + ep[E_GRAV], st[S_MASS_V], h, q)
+        # (M63): m V' = m g - N, the top's force N + f0 = Z V + 2 a:
+        # V' = -(Z/m) V - (2 a - f0)/m + g
+        big_v = _scalar_ode(-z / m, -(2.0 * a - f0) / m + ep[E_GRAV], st[S_MASS_V], h, q)
         x = st[S_MASS_X] + h * (q @ big_v)
         out[:] = z * big_v + a
-        quant[S_N, :] = z * big_v + 2.0 * a
+        quant[S_N, :] = z * big_v + 2.0 * a - f0
         quant[S_VEL, :] = big_v
         quant[S_W, :] = x
         quant[S_MASS_V, :] = big_v
@@ -322,15 +324,15 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
     a_mat = np.empty((2, 2))
     a_mat[0, 0], a_mat[0, 1], a_mat[1, 0], a_mat[1, 1] = -kc / z, kc, -1.0 / m, 0.0
     forcing = np.zeros((2, a.shape[0]))
-    forcing[0, :] = 2.0 * kc / z * a
+    forcing[0, :] = kc / z * (2.0 * a - f0)
     forcing[1, :] = ep[E_GRAV]
     y0 = np.empty(2)
     y0[0], y0[1] = st[S_N], st[S_MASS_V]
     y = _collocate(a_mat, forcing, y0, h, q)
     x = st[S_MASS_X] + h * (q @ y[1])
-    out[:] = y[0] - a
+    out[:] = y[0] + f0 - a
     quant[S_N, :] = y[0]
-    quant[S_VEL, :] = (y[0] - 2.0 * a) / z
+    quant[S_VEL, :] = (y[0] + f0 - 2.0 * a) / z
     quant[S_W, :] = x - y[0] / kc
     quant[S_MASS_V, :] = y[1]
     quant[S_MASS_X, :] = x
@@ -878,7 +880,9 @@ class Top:
 
     The mass may start ``gap`` (m) above the top, in flight; it falls under ``gravity`` (m/s^2,
     down; 0: none) and, ``horn_gap`` (m) above its start, meets a still horn (a rigid face)
-    that returns it with the restitution ``restitution`` (eq. 11 with the horn at rest)."""
+    that returns it with the restitution ``restitution`` (eq. 11 with the horn at rest).
+    ``force`` (N, compressive): a constant force on the rod's top from t = 0 (a free or mass
+    top), the spring's force and the stem's weight pressing the stem on the rock."""
 
     kind: str = "mass"
     mass: float = 0.005
@@ -889,6 +893,7 @@ class Top:
     gravity: float = 0.0
     horn_gap: float = math.inf
     restitution: float = 1.0
+    force: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -1029,6 +1034,11 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
             raise ValueError("top: gap must be >= 0, horn_gap > 0, restitution in [0, 1] and "
                              f"gravity finite; got gap={top.gap!r}, horn_gap={top.horn_gap!r}, "
                              f"restitution={top.restitution!r}, gravity={top.gravity!r}")
+        if top.force != 0.0 and (top.kind not in ("mass", "free")
+                                 or not math.isfinite(top.force)):
+            raise ValueError(f"top: a force needs a free or mass top and a finite value, got "
+                             f"{top.force!r} on {top.kind!r}")
+        ep[E_F0] = top.force
         if (top.gap > 0.0 or top.gravity != 0.0 or math.isfinite(top.horn_gap)) \
                 and top.kind != "mass":
             raise ValueError(f"top: gap, gravity and horn_gap need a mass top, not {top.kind!r}")
@@ -1104,6 +1114,7 @@ def solve(p: RodParams) -> RodResult:
     fall = (2 * abs(top.gravity) * (top.gap + (top.horn_gap if math.isfinite(top.horn_gap)
                                                else 0.0)) if top.kind == "mass" else 0.0)
     scale = max(z * math.sqrt(top.velocity ** 2 + fall) if top.kind == "mass" else 0.0,
+                abs(top.force),
                 z * abs(p.rod_velocity),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
     rate_max = max(_rates(top, foot, z))
@@ -1138,9 +1149,11 @@ def solve(p: RodParams) -> RodResult:
         up1, up2 = integrals(sent_up, len(sent_up), gauss_x, gauss_w)
         rod_e = (down2 + up2) / z
         mom = down1 - up1
-        # the mass's kinetic and potential energy (down +), and what its horn impacts took
+        # the mass's kinetic and potential energy (down +), and what its horn impacts took;
+        # the top's constant force: its potential -force w
         mass_e = (0.5 * top.mass * top_st[S_MASS_V] ** 2 - top.mass * top.gravity
                   * top_st[S_MASS_X] + top_st[S_HORN_LOSS] if top.kind == "mass" else 0.0)
+        mass_e -= top.force * top_st[S_W]
         top_spring = (top_st[S_N] ** 2 / (2 * top.contact_stiffness)
                       if top.kind == "mass" and top_st[S_PHASE] == PH_CONTACT
                       and not math.isinf(top.contact_stiffness) else 0.0)
