@@ -82,3 +82,9 @@ def test_a_tunings_value_and_target_carry_the_tuned_figures_unit():
     rows = {line.split("│")[1].strip(): line.split("│")[3].strip()
             for line in console.export_text().splitlines() if line.count("│") >= 4}
     assert rows["value"] == rows["target"] == "m" and rows["evaluations"] == ""
+
+
+def test_a_runs_wall_time_carries_seconds():
+    from ultradrill_cli.store import unit_of_figure
+
+    assert unit_of_figure("seconds") == "s" and unit_of_figure("seconds_total") == "1"

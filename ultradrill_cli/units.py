@@ -269,6 +269,8 @@ def figure_unit(name: str, style: str = "cf") -> str:
     pure = "1" if style == "cf" else ""
     if name in DIMENSIONLESS_FIGURES:
         return pure
+    if name == "seconds":           # a run's wall time (sweeps, tunes), by its whole name
+        return "s"
     for suffix, pint_unit, cf_unit in FIGURE_UNITS:
         if name.endswith(suffix):
             return cf_unit if style == "cf" else pint_unit
