@@ -58,11 +58,29 @@ def test_an_edit_of_a_source_or_another_toolchain_gives_another_module(tmp_path,
     assert aot.key() != edited
 
 
-def _ensure_in(directory: Path, extra: str = "") -> subprocess.CompletedProcess:
+@pytest.fixture(scope="module")
+def built() -> Path:
+    """The module for the current sources, built (once) where udrill keeps it."""
+    module = aot.ensure()
+    assert module is not None, aot.failure()
+    return aot.path()
+
+
+def _ensure_in(directory: Path, extra: str = "", copy_of: Path | None = None):
+    # copy_of: the "build" copies that module (after a second, so that two runs overlap):
+    # the lock, the digest and the renaming are tested without compiling again (the real
+    # build: the `built` fixture, test_startup_imports, the kernel='aot' agreement tests)
+    fake = ""
+    if copy_of is not None:
+        script = directory.parent / f"{directory.name}-copy.py"
+        script.write_text("import shutil, sys, time\ntime.sleep(1)\n"
+                          f"shutil.copy({str(copy_of)!r}, sys.argv[1])\n")
+        fake = ("import sys\n"
+                f"aot.build_command = lambda d, n: [sys.executable, {str(script)!r}, str(d)]\n")
     code = ("import warnings; warnings.simplefilter('error')\n"
             "from ultradrill_cli import aot\n"
             "notes = []; aot.on_build = notes.append\n"
-            f"{extra}"
+            f"{fake}{extra}"
             "m = aot.ensure()\n"
             "print('LOADED', m is not None, 'BUILT', len(notes))\n")
     return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
@@ -70,8 +88,8 @@ def _ensure_in(directory: Path, extra: str = "") -> subprocess.CompletedProcess:
                             env={**os.environ, "UDRILL_AOT": str(directory)})
 
 
-def test_concurrent_runs_build_the_module_once_and_all_load_it(tmp_path):
-    runs = [_ensure_in(tmp_path) for _ in range(2)]
+def test_concurrent_runs_build_the_module_once_and_all_load_it(tmp_path, built):
+    runs = [_ensure_in(tmp_path, copy_of=built) for _ in range(2)]
     outs = [r.communicate(timeout=600) for r in runs]
     assert all(r.returncode == 0 for r in runs), [o[1][-2000:] for o in outs]
     lines = [o[0].strip().splitlines()[-1] for o in outs]
@@ -83,12 +101,12 @@ def test_concurrent_runs_build_the_module_once_and_all_load_it(tmp_path):
 
 
 @pytest.mark.parametrize("digest", [False, True])
-def test_a_damaged_module_is_set_aside_and_built_anew(tmp_path, digest):
+def test_a_damaged_module_is_set_aside_and_built_anew(tmp_path, digest, built):
     target = tmp_path / aot.path().name
     target.write_bytes(b"not an extension module")
     if digest:      # a digest that is not the file's (the file changed after it was built)
         (tmp_path / (target.name + ".sha256")).write_text("0" * 64 + "\n")
-    r = _ensure_in(tmp_path, "warnings.simplefilter('ignore')\n")
+    r = _ensure_in(tmp_path, "warnings.simplefilter('ignore')\n", copy_of=built)
     out, errs = r.communicate(timeout=600)
     assert r.returncode == 0, errs[-2000:]
     assert out.strip().splitlines()[-1] == "LOADED True BUILT 1"
@@ -133,7 +151,7 @@ def test_udrill_aot_off_uses_the_jit(monkeypatch):
     assert impact.kernel("auto") is impact.K.run_chunk.dispatcher()
 
 
-def test_the_handles_run_the_module_once_it_is_loaded():
+def test_the_handles_run_the_module_once_it_is_loaded(built):
     module = aot.ensure()
     assert module is not None
     from ultradrill_cli import rock
