@@ -8,7 +8,12 @@ Prints, all measured in the same run:
   warm-up call so that compilation / cache loading is excluded) and with the very same
   functions uncompiled (``kernel="python"``), and their ratio;
 * a long run (``rod.solve``, 200 transit times of a block on the stem pressed on a spring),
-  both ways.
+  both ways;
+* the block bouncing between a still horn and the stem (``rod.Top`` with gravity 2e3 m/s^2,
+  a contact spring of 1e8 N/m, the horn 10 um above; the stem on a spring) over 150, 300 and
+  600 transits, compiled: events, pieces per transit and CPU time per transit, as ratios to
+  the long run's per transit. Every event's breakpoint stays in flight, so the cost per
+  transit grows with the events so far (docs/model.md 5.7, wiring steps 4 and 5).
 
 Times are CPU times of this process (``time.process_time``, best of ``--repeat``).
 
@@ -34,6 +39,14 @@ def _long(kernel: str):
     foot = R.Foot(kind="spring", stiffness=K2)
     return R.solve(R.RodParams(STEM, top, foot, duration=200 * STEM.transit_time,
                                kernel=kernel))
+
+
+def _chain(transits: int, kernel: str):
+    top = R.Top(kind="mass", mass=0.005, velocity=0.5, gap=5e-6, gravity=2e3, horn_gap=10e-6,
+                restitution=1.0, contact_stiffness=1e8)
+    foot = R.Foot(kind="spring", stiffness=K2)
+    return R.solve(R.RodParams(STEM, top, foot, duration=transits * STEM.transit_time,
+                               max_pieces=10 ** 8, kernel=kernel))
 
 
 def _best(fn, repeat: int):
@@ -77,6 +90,16 @@ def main(argv=None):
           f"{n / t_k:,.0f} pieces/s")
     print(f"  uncompiled:   {1e3 * t_p:.0f} ms ({1e3 * t_p / 200:.2f} ms per transit), "
           f"{n / t_p:,.0f} pieces/s; compiled / uncompiled {t_p / t_k:.1f}x")
+
+    base = t_k / 200                      # the long run's CPU time per transit
+    _chain(20, kern)                      # warm-up of the block-flight paths
+    print(f"block between a still horn and the stem (kernel={kern}), against the long run's "
+          f"{1e3 * base:.3f} ms per transit:")
+    for transits in (150, 300, 600):
+        c, t_c = _best(lambda n=transits: _chain(n, kern), max(1, args.repeat // 5))
+        print(f"  {transits:4d} transits: {len(c.event_t):4d} events, "
+              f"{c.counters['pieces'] / transits:7.1f} pieces per transit, "
+              f"{t_c / transits / base:6.1f}x the long run's time per transit")
 
 
 if __name__ == "__main__":
