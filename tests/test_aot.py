@@ -160,3 +160,16 @@ def test_the_handles_run_the_module_once_it_is_loaded(built):
     assert rock.punch_stiffness(3e-3, 5e10, 0.25) == jit.python_twin(rock.punch_stiffness)(
         3e-3, 5e10, 0.25) == 2 * 3e-3 * 5e10 / (1 - 0.25 ** 2)
     assert impact.kernel("auto") is module.run_chunk
+
+
+def test_where_the_module_is_kept_when_the_package_is_not_writable(tmp_path, monkeypatch):
+    monkeypatch.delenv("UDRILL_AOT", raising=False)
+    monkeypatch.setattr(aot, "HERE", tmp_path / "pkg")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "__pycache__").write_text("a file, not a directory")
+    monkeypatch.setenv("UDRILL_CACHE_DIR", str(tmp_path / "cache"))
+    assert aot.directory() == tmp_path / "cache"         # udrill's cache, as the unit cache
+    monkeypatch.setenv("UDRILL_CACHE_DIR", "off")         # none: not a directory named "off"
+    assert aot.directory() == tmp_path / "pkg" / "__pycache__"
+    monkeypatch.setenv("UDRILL_AOT", str(tmp_path / "mine"))
+    assert aot.directory() == tmp_path / "mine"

@@ -21,7 +21,7 @@ source, with the same callees as the JIT path (tested event by event, tests/test
   the reason: later runs with the same sources go straight to the JIT (delete it to retry).
 
 Where: beside numba's own cache of the same functions, ``ultradrill_cli/__pycache__``, when that
-is writable, else ``$UDRILL_CACHE_DIR`` (or ``$XDG_CACHE_HOME/udrill``, ``~/.cache/udrill``).
+is writable, else udrill's cache directory (:func:`ultradrill_cli.units.user_cache_dir`).
 The module's name carries a hash of the kernel's sources (:data:`SOURCES`) and of the python,
 numpy, numba and llvmlite it was built with, so an edit or an upgrade builds a new one.
 ``UDRILL_AOT=off`` turns all of this off (numba's JIT as before); ``UDRILL_AOT=DIR`` puts the
@@ -113,9 +113,10 @@ def directory() -> Path:
             return pycache
     except OSError:
         pass
-    base = os.environ.get("UDRILL_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "udrill")
-    return Path(base)
+    from .units import user_cache_dir      # (pydantic is loaded by then: a command runs)
+
+    # with UDRILL_CACHE_DIR=off: the unwritable __pycache__, whose build fails and says so
+    return user_cache_dir() or pycache
 
 
 def path(name: str | None = None) -> Path:

@@ -71,20 +71,29 @@ def to_si(value: Any, kind: str) -> float:
     return _parse(value.strip(), kind)
 
 
-def _cache_file() -> Path | None:
+def user_cache_dir() -> Path | None:
+    """udrill's cache directory: ``$UDRILL_CACHE_DIR``, else ``$XDG_CACHE_HOME/udrill``, else
+    ``~/.cache/udrill``; None with ``UDRILL_CACHE_DIR=off``."""
     where = os.environ.get("UDRILL_CACHE_DIR")
     if where == "off":
         return None
     if not where:
         where = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
                              "udrill")
+    return Path(where)
+
+
+def _cache_file() -> Path | None:
+    where = user_cache_dir()
+    if where is None:
+        return None
     from importlib.metadata import PackageNotFoundError, version
 
     try:
         pint_version = version("pint")
     except PackageNotFoundError:
         return None
-    return Path(where) / f"units-pint-{pint_version}.json"
+    return where / f"units-pint-{pint_version}.json"
 
 
 class _DiskCache:
