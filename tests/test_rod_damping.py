@@ -151,3 +151,23 @@ def test_bad_damping_is_refused():
         R.solve(R.RodParams(STEEL, R.Top(kind="free"),
                             R.Foot(kind="spring", stiffness=1e6, damping=-1.0),
                             rod_velocity=1.0, duration=TAU))
+
+
+def test_a_foot_that_lands_again_before_the_rock_has_relaxed():
+    """A soft rock with a strong dashpot (relaxation time c/k2 = 0.86 ms): after a release its
+    surface is still coming back when the foot lands again (tens of microseconds later), so the
+    contact starts on a spring that holds part of its force, and only the part that relaxed
+    was radiated. The foot's balance and the total energy hold (the block behind a contact
+    spring, 50 N pressing on the top)."""
+    k2, c = 3.5e6, 3000.0
+    top = R.Top(kind="mass", mass=0.02, velocity=1.0, contact_stiffness=1e8, force=50.0)
+    foot = R.Foot(kind="rock", k1=k2, k2=k2, threshold=0.0, removal=False, damping=c)
+    res = run(top, foot, 200 * TAU)
+    ev = list(zip(res.event_t, res.event_where, res.event_kind))
+    releases = [t for t, w, k in ev if w == "foot" and k == "release"]
+    landings = [t for t, w, k in ev if w == "foot" and k == "contact"]
+    soon = [min(t for t in landings if t > r) - r for r in releases if any(t > r for t in landings)]
+    assert soon and max(soon) < 0.1 * c / k2              # the spring had not relaxed
+    e0 = res.ledger["total_energy"][0]
+    assert abs(foot_balance(res)).max() <= 1e-12 * e0
+    assert np.max(np.abs(res.ledger["total_energy"] - e0)) <= 1e-11 * e0
