@@ -113,7 +113,7 @@ def directory() -> Path:
             return pycache
     except OSError:
         pass
-    from .units import user_cache_dir      # (pydantic is loaded by then: a command runs)
+    from .units import user_cache_dir  # (pydantic is loaded by then: a command runs)
 
     # with UDRILL_CACHE_DIR=off: the unwritable __pycache__, whose build fails and says so
     return user_cache_dir() or pycache

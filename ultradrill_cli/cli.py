@@ -34,7 +34,7 @@ from .commands import (
     sweep,
     tune,
 )
-from .commands._common import EXIT_INTERRUPTED, err
+from .commands._common import EXIT_INTERRUPTED, err, interruptible
 
 
 class _Flags:
@@ -94,10 +94,6 @@ EXIT_BROKEN_PIPE = 141
 """Exit code when the reader of stdout has gone (128 + SIGPIPE, as a shell reports it)."""
 
 
-def _terminated(signum, frame) -> None:
-    raise KeyboardInterrupt
-
-
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     text = str(message)
     err.print(text if text.startswith("udrill:") else f"udrill: {category.__name__}: {text}",
@@ -116,11 +112,11 @@ def entry() -> None:
         aot.on_build = lambda note: err.print(f"udrill: {note}", style="dim")
     # a warning is a message to the user, not to a developer: its text, not the source line
     warnings.showwarning = _show_warning
-    # SIGTERM (a scheduler, `kill`, a CI timeout) stops a command as Ctrl-C does: exit 130,
-    # "interrupted", nothing half-written (sweep and tune keep what they have finished)
-    signal.signal(signal.SIGTERM, _terminated)
     try:
-        app()
+        # SIGTERM (a scheduler, `kill`, a CI timeout) stops a command as Ctrl-C does: exit
+        # 130, "interrupted", nothing half-written (sweep and tune keep what they finished)
+        with interruptible():
+            app()
     except KeyboardInterrupt:
         err.print("interrupted")
         sys.exit(EXIT_INTERRUPTED)
@@ -144,7 +140,6 @@ def entry() -> None:
         # the command is over (its result written or refused): a Ctrl-C while the interpreter
         # shuts down (joining the workers' threads) changes nothing and prints no traceback
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         # and nothing it leaves needs collecting: the process's exit frees it. Frozen, the
         # objects left are not traversed again by the interpreter's last garbage collections
         # (numba's compiler state alone took them 0.15 s after a drill, docs/benchmarks.md);

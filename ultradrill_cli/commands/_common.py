@@ -323,7 +323,8 @@ def _refresh_after(bar, delay: float):
 @contextlib.contextmanager
 def interruptible():
     """Inside the block SIGTERM raises KeyboardInterrupt, as Ctrl-C (SIGINT) does, so that a
-    long run killed by a scheduler saves what it has; the previous handler comes back after."""
+    run killed by a scheduler stops as an interrupted one (sweep and tune keep what they have
+    finished); the previous handler comes back after. ``cli.entry`` runs every command in it."""
 
     def on_term(signum, frame):
         raise KeyboardInterrupt

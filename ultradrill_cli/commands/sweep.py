@@ -25,7 +25,6 @@ from ._common import (
     err,
     fail_config,
     fail_usage,
-    interruptible,
     load_raw_or_exit,
     n_workers,
     print_json,
@@ -235,12 +234,11 @@ def execute(setup: Setup, path: Path, resuming: bool, keep: bool, n_jobs: int, b
     # such as an unreachable Dask scheduler, leaves no file)
     progress = Progress(plan.n_cases, skipped, quiet, t_start)
     try:
-        with interruptible(), progress:
+        with progress:
             sw.execute(setup.base_raw, setup.cfg.model_dump(mode="python"), solver, todo,
                        jobs=n_jobs, backend=backend, scheduler=scheduler, keep_arrays=keep,
                        on_done=progress.recorder(st), n_todo=plan.n_cases - skipped)
-        with interruptible():
-            st.finish()          # a Ctrl-C while the final file is written is one too
+        st.finish()              # a Ctrl-C while the final file is written is one too
     except KeyboardInterrupt:
         st.write()
         err.print(f"interrupted: {int((st.status >= 0).sum())} of {plan.n_cases} cases kept "

@@ -26,7 +26,6 @@ from ._common import (
     fail_config,
     fail_usage,
     fail_write,
-    interruptible,
     load_raw_or_exit,
     n_workers,
     print_json,
@@ -254,7 +253,7 @@ def solve(problem: tuning.Problem, ev: tuning.Evaluator, path: Optional[Path], r
     from .. import tune as tuning
 
     try:
-        with interruptible(), (live.shown() if live else contextlib.nullcontext()):
+        with live.shown() if live else contextlib.nullcontext():
             return (run or tuning.solve)(problem, ev)
     except KeyboardInterrupt:
         if path is None:
