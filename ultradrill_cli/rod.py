@@ -106,8 +106,10 @@ WHERE_TOP, WHERE_FOOT = 0, 1
 
 # the run's context: limits in, counters out
 (C_HMAX, C_FLOOR, C_RESOLVE, C_TAU, C_TINY_F, C_TINY_W, C_HALVINGS, C_UNRESOLVED,
- C_TRUNCATED, C_TAIL, C_MAX_TERMS) = range(11)
-C_SIZE = 11
+ C_TRUNCATED, C_TAIL, C_MAX_TERMS, C_MERGE, C_MERGED, C_KEPT) = range(14)
+C_SIZE = 14
+# C_MERGE: an arriving breakpoint whose jump is at most this (N) is tried as a soft join
+# (0: never); C_MERGED / C_KEPT count the breakpoints so tried that were merged / kept
 
 # an event row: [t, where, kind, the end's force N]
 V_T, V_WHERE, V_KIND, V_VALUE = range(4)
@@ -608,33 +610,64 @@ def _values(pieces, idx, m, t, out):
 
 
 @njit
-def _breaks(t0, t1, arriving, n_arr, hist, n_hist):
-    """``t0``, the hard breakpoints of the arriving pieces and of the history inside the
-    window, ``t1``; breakpoints closer than 1e-12 of the window are one (an arrival is a sent
-    time plus ``tau``, a window edge a multiple of it: the two differ by rounding)."""
+def _jump(pieces, i, hmax):
+    """The jump of a history at the start of piece row ``i`` from the row before it, which ends
+    there: the larger of the jump in value and that in slope times ``hmax`` (N)."""
+    left, right = pieces[i - 1], pieces[i]
+    nl, nr = int(left[P_NC]), int(right[P_NC])
+    v_l, v_r, d_l, d_r = 0.0, 0.0, 0.0, 0.0
+    for k in range(nl):         # T_k(1) = 1, T_k'(1) = k^2
+        v_l += left[P_C + k]
+        d_l += k * k * left[P_C + k]
+    for k in range(nr):         # T_k(-1) = (-1)^k, T_k'(-1) = (-1)^(k+1) k^2
+        sign = 1.0 if k % 2 == 0 else -1.0
+        v_r += sign * right[P_C + k]
+        d_r -= sign * k * k * right[P_C + k]
+    d_l *= 2.0 / (left[P_T1] - left[P_T0])
+    d_r *= 2.0 / (right[P_T1] - right[P_T0])
+    return max(abs(v_r - v_l), abs(d_r - d_l) * hmax)
+
+
+@njit
+def _breaks(t0, t1, arriving, n_arr, hist, n_hist, merge, hmax):
+    """``(times, weak)``: ``t0``, the hard breakpoints of the arriving pieces and of the history
+    inside the window, ``t1``; breakpoints closer than 1e-12 of the window are one (an arrival
+    is a sent time plus ``tau``, a window edge a multiple of it: the two differ by rounding).
+    ``weak[i]``: breakpoint ``i`` is an arriving one whose jump (:func:`_jump`) is at most
+    ``merge`` (N): a candidate to be integrated across as a soft join (:func:`advance_end`
+    keeps it when that fails)."""
     inner = np.empty(n_arr + 2 * n_hist)
+    soft = np.zeros(n_arr + 2 * n_hist)
     m = 0
     for i in range(n_arr):
         b = arriving[i, P_T0]
         if arriving[i, P_HARD] != 0.0 and t0 < b < t1:
             inner[m] = b
+            if merge > 0.0 and i > 0 and abs(arriving[i - 1, P_T1] - b) <= 1e-12 * (t1 - t0):
+                soft[m] = 1.0 if _jump(arriving, i, hmax) <= merge else 0.0
             m += 1
     for i in range(n_hist):
         for b in (hist[i, P_T0], hist[i, P_T1]):
             if t0 < b < t1:
                 inner[m] = b
                 m += 1
-    inner = np.sort(inner[:m])
+    order = np.argsort(inner[:m])
     out = np.empty(m + 2)
+    weak = np.zeros(m + 2, np.bool_)
     out[0] = t0
     k = 1
     for i in range(m + 1):
-        b = inner[i] if i < m else t1
+        b = inner[order[i]] if i < m else t1
+        w = soft[order[i]] != 0.0 if i < m else False
         if b - out[k - 1] > 1e-12 * (t1 - t0):
             out[k] = b
+            weak[k] = w
             k += 1
+        elif not w:         # one breakpoint: weak only if every one merged into it is
+            weak[k - 1] = False
     out[k - 1] = t1
-    return out[:k]
+    weak[k - 1] = False
+    return out[:k], weak[:k]
 
 
 @njit
@@ -698,14 +731,23 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
     work, der = np.empty(nodes), np.empty(nodes)
     ia = np.empty(max(n_arr, 1), np.int64)
     ih = np.empty(max(n_hist, 1), np.int64)
-    br = _breaks(t0, t1, arriving, n_arr, hist, n_hist)
-    for bi in range(br.shape[0] - 1):
-        b0, b1 = br[bi], br[bi + 1]
+    br, weak = _breaks(t0, t1, arriving, n_arr, hist, n_hist, cx[C_MERGE], cx[C_HMAX])
+    eps = 1e-15 * (t1 - t0)
+    bi = 0
+    while bi < br.shape[0] - 1:
+        # the stretch [b0, b1) to the next strong breakpoint; the weak ones inside it
+        # (br[wk:bj]) are integrated across as soft joins where the pieces stay resolved
+        bj = bi + 1
+        while weak[bj]:
+            bj += 1
+        b0, b1 = br[bi], br[bj]
+        wk, stop = bi + 1, b1
+        bi = bj
         na = _within(arriving, n_arr, b0, b1, ia)
         nh = _within(hist, n_hist, b0, b1, ih)
         t, same_instant, hard = b0, 0, True
-        while t < b1 - 1e-15 * (t1 - t0):
-            h = min(b1 - t, cx[C_HMAX])
+        while t < b1 - eps:
+            h = min(stop - t, cx[C_HMAX])
             while True:     # halve the piece until its interpolants are resolved (M62)
                 n_evf = _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
                                a, hv, out, quant, evg, evk)
@@ -715,6 +757,13 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                     if tail > cx[C_RESOLVE]:
                         cx[C_UNRESOLVED] += 1.0
                     break
+                if stop == b1 and wk < bj and br[wk] < t + h - eps:
+                    # across a weak breakpoint the piece is not resolved: keep it, as a hard
+                    # breakpoint, and cut there first
+                    stop = br[wk]
+                    h = stop - t
+                    cx[C_KEPT] += 1.0
+                    continue
                 h *= 0.5
                 cx[C_HALVINGS] += 1.0
             fired, fired_at = -1, 0.0
@@ -777,7 +826,13 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 st[S_RADIATED] += ep[E_DAMP] * h * (q[nodes - 1] @ (quant[S_VEL] ** 2))
             for k in range(nq_end):
                 st[k] = quant[k, nodes - 1]
+            while stop == b1 and wk < bj and br[wk] < t + h - eps:
+                wk += 1             # a weak breakpoint inside the piece: merged
+                cx[C_MERGED] += 1.0
             t += h
+            if stop < b1 and t >= stop - eps:
+                t, stop, hard = br[wk], b1, True      # at the kept breakpoint
+                wk += 1
             if fired >= 0:
                 events = _room(events, n_ev)
                 events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
@@ -920,7 +975,9 @@ class RodParams:
     """One run: the rod, its ends, the rod's initial velocity (uniform, stress-free; m/s down),
     the duration (s), the Chebyshev ``nodes`` per piece, the coefficient floor ``tol`` and the
     resolution ``resolve`` (a piece is halved until its last two coefficients are below it;
-    both relative to the run's force scale), dense sampling (``sample_dt`` s, 0: none) and the
+    both relative to the run's force scale), ``merge``: an arriving breakpoint whose jump is
+    at most ``merge`` times ``resolve`` is integrated across as a soft join when the piece
+    over it is resolved (0: every breakpoint stays; docs/model.md 5.7, "Merging"), dense sampling (``sample_dt`` s, 0: none) and the
     ``kernel``: ``"numba"`` compiled (needs numba), ``"python"`` the very same functions
     uncompiled, ``"auto"`` compiled when numba can be imported."""
 
@@ -935,6 +992,7 @@ class RodParams:
     sample_dt: float = 0.0
     max_pieces: int = 2_000_000
     kernel: str = "auto"
+    merge: float = 64.0
 
 
 @dataclass
@@ -1124,6 +1182,9 @@ def solve(p: RodParams) -> RodResult:
     cx[C_HMAX] = RATE_TIMES_PIECE / rate_max if rate_max > 0 else tau
     cx[C_FLOOR], cx[C_RESOLVE], cx[C_TAU] = p.tol * scale, p.resolve * scale, tau
     cx[C_TINY_F], cx[C_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
+    if not (p.merge >= 0.0 and math.isfinite(p.merge)):
+        raise ValueError(f"merge must be finite and >= 0, got {p.merge!r}")
+    cx[C_MERGE] = p.merge * p.resolve * scale
     ep_top, ep_foot = _end_params(top, None), _end_params(None, foot)
     top_st, foot_st = np.zeros(S_SIZE), np.zeros(S_SIZE)
     top_st[S_PHASE], top_st[S_MASS_V] = PH_CONTACT, top.velocity
@@ -1214,6 +1275,7 @@ def solve(p: RodParams) -> RodResult:
     counters = dict(pieces=n_pieces, max_terms=int(cx[C_MAX_TERMS]),
                     truncated=float(cx[C_TRUNCATED]), halvings=int(cx[C_HALVINGS]),
                     unresolved=int(cx[C_UNRESOLVED]), tail=float(cx[C_TAIL]),
+                    merged=int(cx[C_MERGED]), kept=int(cx[C_KEPT]),
                     advance=float(foot_st[S_ADVANCE]), windows=len(t_win) - 1)
     return RodResult(
         status=status, message=MESSAGES[status], params=p,
