@@ -129,3 +129,34 @@ def test_energy_with_the_stem_pressed_on_the_unilateral_rock(radiation):
     led = res.ledger
     e0 = led["total_energy"][0]
     assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-11 * (0.5 * M * 0.5 ** 2)
+
+
+def test_the_vibrating_horn_keeps_the_block_on_its_period_one_orbit():
+    """The bouncing ball on a vibrating table, upside down: gravity pulls the block towards
+    the horn (its tip u = A cos(w t + theta)), the stem far away. The period-one orbit has a
+    closed form: impacts every T = 2 pi / w at the same phase, the block leaving at
+    V = g T / 2 and coming back at -V, so eq. 11 needs the horn's speed
+    u' = g T (1 - alpha1) / (2 (1 + alpha1)) there. Started on it, the solver repeats it:
+    five impacts at k T, the block leaving at V each time, the horn's work equal to the
+    restitution losses (the block's energy the same at every impact)."""
+    amp, freq, alpha1, g = 1e-5, 1000.0, 0.8, 500.0
+    w, period = 2 * math.pi * freq, 1.0 / freq
+    v_leave = g * period / 2
+    uh = g * period * (1 - alpha1) / (2 * (1 + alpha1))
+    theta = math.pi - math.asin(uh / (amp * w))     # the horn moving away from the rod, cos < 0
+    # the block at the horn's face at t = 0, 1 mm above the stem's top: it never gets there
+    top = R.Top(kind="mass", mass=M, velocity=v_leave, gap=1e-3, gravity=-g,
+                horn_gap=-amp * math.cos(theta), restitution=alpha1, horn_amplitude=amp,
+                horn_frequency=freq, horn_phase=theta)
+    res = run(top, R.Foot(kind="free"), 5.5 * period)
+    horn = res.event_kind == "horn"
+    np.testing.assert_allclose(res.event_t[horn], period * np.arange(1, 6), rtol=0,
+                               atol=1e-13 * period)
+    after = R.evaluate(res.top_pieces, "V", res.event_t[horn] * (1 + 1e-12))
+    np.testing.assert_allclose(after, v_leave, rtol=1e-10)
+    led = res.ledger
+    loss = 0.5 * M * (v_leave + uh) ** 2 * (1 - alpha1 ** 2)       # (V- - u')^2, V- = -V
+    assert led["horn_loss"][-1] == pytest.approx(5 * loss, rel=1e-9)
+    assert led["horn_work"][-1] == pytest.approx(5 * loss, rel=1e-12)
+    e0 = led["total_energy"][0]
+    assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-12 * 0.5 * M * v_leave ** 2

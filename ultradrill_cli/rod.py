@@ -59,6 +59,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
+from .impact_laws import horn_impact
 from .jit import compiling, njit, python_twin
 from .motion import brent_root_step
 from .rock import envelope_force, episode_dissipation, permanent_penetration
@@ -87,13 +88,15 @@ NQ = len(QUANTITIES)
 
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
 S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
-    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS = range(15)
-S_SIZE = 15
+    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK = range(16)
+S_SIZE = 16
 
 # an end's parameters
 E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1, \
-    E_F0 = range(13)
-E_SIZE = 13
+    E_F0, E_HAMP, E_HW, E_HPH = range(16)
+E_SIZE = 16
+# E_HAMP, E_HW, E_HPH: the horn's vibration, amplitude (m), angular frequency (rad/s) and phase
+# at t = 0 (rad): its face at E_HORN - E_HAMP cos(E_HW t + E_HPH), down the rod
 
 TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
 TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
@@ -272,9 +275,9 @@ def _scalar_ode(rate, forcing, y0, h, q):
 
 
 @njit
-def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
+def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
     """The top on one piece: ``a`` the wave arriving from below, ``hv`` the prescribed history
-    (node values)."""
+    (node values at the times ``tn``; ``s = tn - t`` from the piece's start)."""
     kind = int(ep[E_KIND])
     f0 = ep[E_F0]                   # a constant force pressing on the top (N, compressive)
     if kind == TOP_FREE or (kind == TOP_MASS and st[S_PHASE] == PH_FREE):
@@ -292,7 +295,8 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk):
         evk[0] = EV_CONTACT
         if math.isinf(ep[E_HORN]):
             return 1
-        evg[1, :] = quant[S_MASS_X] - ep[E_HORN]          # gap, the still horn above the mass
+        # gap to the horn above the mass, its face vibrating (still when E_HAMP = 0)
+        evg[1, :] = quant[S_MASS_X] - _horn_face(ep, tn)
         evk[1] = EV_HORN
         return 2
     if kind != TOP_MASS:
@@ -424,13 +428,25 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk, tn):
 
 
 @njit
-def _top_event(ep, st, kind):
-    """The top's state after ``separation``, ``contact`` or ``horn`` (the mass strikes the
-    still horn: Newton's restitution, eq. 11 with the horn at rest)."""
+def _horn_face(ep, t):
+    """The horn's face, down the rod (m): its rest position less the tip's vibration
+    ``u = E_HAMP cos(E_HW t + E_HPH)`` (the tip's u is up, towards the transducer)."""
+    return ep[E_HORN] - ep[E_HAMP] * np.cos(ep[E_HW] * t + ep[E_HPH])
+
+
+@njit
+def _top_event(ep, st, kind, t):
+    """The top's state after ``separation``, ``contact`` or ``horn`` at ``t`` (the mass strikes
+    the horn, moving at ``u'``, which the impact does not change: eq. 11,
+    :func:`impact_laws.horn_impact`; its restitution loss and the work the horn did, booked)."""
     if kind == EV_HORN:
-        v = st[S_MASS_V]
-        st[S_HORN_LOSS] += 0.5 * ep[E_MASS] * v * v * (1.0 - ep[E_A1] * ep[E_A1])
-        st[S_MASS_V] = -ep[E_A1] * v
+        v, m = st[S_MASS_V], ep[E_MASS]
+        uh = ep[E_HAMP] * ep[E_HW] * math.sin(ep[E_HW] * t + ep[E_HPH])    # down the rod
+        vp = horn_impact(v, uh, ep[E_A1])
+        loss = 0.5 * m * (v - uh) ** 2 * (1.0 - ep[E_A1] * ep[E_A1])
+        st[S_HORN_LOSS] += loss
+        st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + loss
+        st[S_MASS_V] = vp
         return
     st[S_PHASE] = PH_FREE if kind == EV_SEPARATION else PH_CONTACT
     st[S_N] = 0.0
@@ -678,7 +694,7 @@ def _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q, a, hv, 
     _values(arriving, ia, na, tn, a)
     if where == WHERE_TOP:
         _values(hist, ih, nh, tn, hv)
-        return _top_phase(ep, z, st, a, hv, tn - t, h, q, out, quant, evg, evk)
+        return _top_phase(ep, z, st, a, hv, tn - t, h, q, out, quant, evg, evk, tn)
     return _foot_phase(ep, z, st, a, h, q, out, quant, evg, evk, tn)
 
 
@@ -795,7 +811,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, quant[S_N, 0]
                 n_ev += 1
                 if where == WHERE_TOP:
-                    _top_event(ep, st, kind)
+                    _top_event(ep, st, kind, t)
                 else:
                     _foot_event(ep, st, kind, t)
                 hard = True
@@ -839,7 +855,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
                 n_ev += 1
                 if where == WHERE_TOP:
-                    _top_event(ep, st, kind)
+                    _top_event(ep, st, kind, t)
                 else:
                     _foot_event(ep, st, kind, t)
     return True, sent, n_sent, quants, n_q, events, n_ev
@@ -935,7 +951,9 @@ class Top:
 
     The mass may start ``gap`` (m) above the top, in flight; it falls under ``gravity`` (m/s^2,
     down; 0: none) and, ``horn_gap`` (m) above its start, meets a still horn (a rigid face)
-    that returns it with the restitution ``restitution`` (eq. 11 with the horn at rest).
+    that returns it with the restitution ``restitution`` (eq. 11).  The horn's tip may vibrate:
+    ``u = horn_amplitude cos(2 pi horn_frequency t + horn_phase)`` (m, up, away from the rod;
+    ``horn_gap`` is then to its rest position), the paper's prescribed horn (eq. 6).
     ``force`` (N, compressive): a constant force on the rod's top from t = 0 (a free or mass
     top), the spring's force and the stem's weight pressing the stem on the rock."""
 
@@ -949,6 +967,9 @@ class Top:
     horn_gap: float = math.inf
     restitution: float = 1.0
     force: float = 0.0
+    horn_amplitude: float = 0.0
+    horn_frequency: float = 0.0
+    horn_phase: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -1001,7 +1022,8 @@ class RodResult:
 
     Ledger at the window edges ``t_win`` (every transit time ``tau``):
     ``rod_energy`` (kinetic + strain, J, (M66)), ``rod_momentum`` (N s, down), ``mass_energy``
-    (the mass's kinetic energy, its potential ``-m g X`` and what its horn impacts took),
+    (the mass's kinetic energy, its potential ``-m g X`` and what its horn impacts took, less
+    what the vibrating horn gave: ``horn_loss``, ``horn_work``),
     ``top_spring_energy``, ``foot_spring_energy`` (elastic energy in the foot's spring or rock),
     ``foot_work`` (work done on the foot's spring or rock, J), ``dissipation`` (the rock's, J,
     (M51)), ``radiated`` (the foot's dashpot, J, (M68)); the foot's balance is
@@ -1104,6 +1126,14 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
         # face is horn_gap above it
         ep[E_GRAV], ep[E_A1] = top.gravity, top.restitution
         ep[E_HORN] = -(top.gap + top.horn_gap) if math.isfinite(top.horn_gap) else -math.inf
+        if not (top.horn_amplitude >= 0.0 and top.horn_frequency >= 0.0
+                and math.isfinite(top.horn_amplitude * top.horn_frequency + top.horn_phase)):
+            raise ValueError("top: horn_amplitude and horn_frequency must be finite and >= 0, "
+                             f"got {top.horn_amplitude!r}, {top.horn_frequency!r}")
+        if top.horn_amplitude > 0.0 and not math.isfinite(top.horn_gap):
+            raise ValueError("top: a vibrating horn needs a finite horn_gap")
+        ep[E_HAMP], ep[E_HW] = top.horn_amplitude, 2.0 * math.pi * top.horn_frequency
+        ep[E_HPH] = top.horn_phase
     else:
         if foot.kind not in FOOT_KINDS:
             raise ValueError(f"unknown foot kind {foot.kind!r}")
@@ -1171,7 +1201,9 @@ def solve(p: RodParams) -> RodResult:
     hist_peak = max([float(np.abs(pc.c).sum()) for pc in top.history] + [0.0])
     fall = (2 * abs(top.gravity) * (top.gap + (top.horn_gap if math.isfinite(top.horn_gap)
                                                else 0.0)) if top.kind == "mass" else 0.0)
-    scale = max(z * math.sqrt(top.velocity ** 2 + fall) if top.kind == "mass" else 0.0,
+    horn_speed = 2 * math.pi * top.horn_amplitude * top.horn_frequency
+    scale = max(z * (math.sqrt(top.velocity ** 2 + fall) + horn_speed) if top.kind == "mass"
+                else 0.0,
                 abs(top.force),
                 z * abs(p.rod_velocity),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
@@ -1200,7 +1232,7 @@ def solve(p: RodParams) -> RodResult:
     events, top_q, foot_q, t_win = [], [], [], []
     ledger = {k: [] for k in ("rod_energy", "rod_momentum", "mass_energy", "top_spring_energy",
                               "foot_elastic_energy", "foot_work", "dissipation", "radiated",
-                              "total_energy")}
+                              "horn_work", "horn_loss", "total_energy")}
     foot_work = 0.0
     status, n_pieces = 0, 0
 
@@ -1212,8 +1244,10 @@ def solve(p: RodParams) -> RodResult:
         mom = down1 - up1
         # the mass's kinetic and potential energy (down +), and what its horn impacts took;
         # the top's constant force: its potential -force w
+        # less the work the vibrating horn did on it
         mass_e = (0.5 * top.mass * top_st[S_MASS_V] ** 2 - top.mass * top.gravity
-                  * top_st[S_MASS_X] + top_st[S_HORN_LOSS] if top.kind == "mass" else 0.0)
+                  * top_st[S_MASS_X] + top_st[S_HORN_LOSS] - top_st[S_HORN_WORK]
+                  if top.kind == "mass" else 0.0)
         mass_e -= top.force * top_st[S_W]
         top_spring = (top_st[S_N] ** 2 / (2 * top.contact_stiffness)
                       if top.kind == "mass" and top_st[S_PHASE] == PH_CONTACT
@@ -1224,6 +1258,8 @@ def solve(p: RodParams) -> RodResult:
                          ("foot_elastic_energy", _foot_elastic_energy(foot, foot_st)),
                          ("foot_work", foot_work), ("dissipation", _dissipation(foot, foot_st)),
                          ("radiated", float(foot_st[S_RADIATED])),
+                         ("horn_work", float(top_st[S_HORN_WORK])),
+                         ("horn_loss", float(top_st[S_HORN_LOSS])),
                          ("total_energy", rod_e + mass_e + top_spring + foot_work)):
             ledger[key].append(val)
 
