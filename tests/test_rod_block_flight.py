@@ -160,3 +160,32 @@ def test_the_vibrating_horn_keeps_the_block_on_its_period_one_orbit():
     assert led["horn_work"][-1] == pytest.approx(5 * loss, rel=1e-12)
     e0 = led["total_energy"][0]
     assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-12 * 0.5 * M * v_leave ** 2
+
+
+@pytest.mark.parametrize("damping", [0.0, 315.0])
+def test_a_preloaded_stem_on_the_rock_stays_at_rest(damping):
+    """The stem compressed by its preload P, held by the same force on its top, on the rock's
+    elastic line: a static state, so the foot holds P and is P / k2 into the rock, the top does
+    not move and nothing happens, with or without the foot's radiation."""
+    load, k2 = 6.0, 3.5e8
+    foot = R.Foot(kind="rock", k1=4e7, k2=k2, threshold=4000.0, damping=damping)
+    res = run(R.Top(kind="free", force=load), foot, 20 * TAU, preload=load)
+    assert len(res.event_t) == 0
+    s = np.linspace(0.0, 20 * TAU, 57)
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "N", s), load, rtol=1e-14)
+    np.testing.assert_allclose(R.evaluate(res.foot_pieces, "w", s), load / k2, rtol=1e-14)
+    np.testing.assert_allclose(R.evaluate(res.top_pieces, "v", s), 0.0, atol=1e-13 * load / Z)
+    led = res.ledger
+    assert led["foot_elastic_energy"][-1] == pytest.approx(load ** 2 / (2 * k2), rel=1e-14)
+    e0 = led["total_energy"][0]         # the rod's strain energy and the rock's
+    assert e0 == pytest.approx(load ** 2 * TAU / (2 * Z) + load ** 2 / (2 * k2), rel=1e-14)
+    assert np.max(np.abs(led["total_energy"] - e0)) <= 1e-14 * e0
+
+
+def test_a_preload_the_top_does_not_hold_is_refused():
+    foot = R.Foot(kind="rock", k1=4e7, k2=3.5e8, threshold=4000.0)
+    for top, load, f in ((R.Top(kind="free", force=5.0), 6.0, foot),
+                         (R.Top(kind="free", force=6.0), 6.0, R.Foot(kind="free")),
+                         (R.Top(kind="free", force=5e3), 5e3, foot)):
+        with pytest.raises(ValueError, match="preload"):
+            R.solve(R.RodParams(STEEL, top, f, duration=TAU, preload=load))

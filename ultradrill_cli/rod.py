@@ -993,7 +993,10 @@ class Foot:
 
 @dataclass(frozen=True)
 class RodParams:
-    """One run: the rod, its ends, the rod's initial velocity (uniform, stress-free; m/s down),
+    """One run: the rod, its ends, the rod's initial velocity (uniform; m/s down), its initial
+    ``preload`` (N, a uniform static compression, which the top's ``force`` holds and the foot
+    carries at t = 0: a spring or wall foot, or a rock foot on its elastic line below
+    ``threshold``; 0: stress-free),
     the duration (s), the Chebyshev ``nodes`` per piece, the coefficient floor ``tol`` and the
     resolution ``resolve`` (a piece is halved until its last two coefficients are below it;
     both relative to the run's force scale), ``merge``: an arriving breakpoint whose jump is
@@ -1006,6 +1009,7 @@ class RodParams:
     top: Top = field(default_factory=Top)
     foot: Foot = field(default_factory=Foot)
     rod_velocity: float = 0.0
+    preload: float = 0.0
     duration: float = 1e-3
     tol: float = 1e-16
     nodes: int = 32
@@ -1168,6 +1172,28 @@ def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
     return 0.0
 
 
+def _preload(p: RodParams, foot_st: np.ndarray) -> None:
+    """The foot's state carrying the initial preload (see :class:`RodParams`)."""
+    top, foot, load = p.top, p.foot, p.preload
+    if not (load > 0.0 and math.isfinite(load)) or top.force != load or top.kind not in (
+            "mass", "free"):
+        raise ValueError(f"preload: a positive force that the top's force holds (top.force = "
+                         f"preload on a free or mass top), got preload={load!r}, "
+                         f"top.force={top.force!r} on {top.kind!r}")
+    if foot.kind == "free" or (foot.kind == "rock" and foot.threshold > 0.0
+                               and load >= foot.threshold) or (foot.kind == "rock"
+                                                               and foot.threshold == 0.0):
+        raise ValueError(f"preload: a foot that carries it elastically (spring, wall, or rock on "
+                         f"its elastic line: 0 < preload < threshold), got {foot.kind!r} with "
+                         f"threshold {foot.threshold!r} for {load!r} N")
+    foot_st[S_N] = load
+    if foot.kind == "spring":
+        foot_st[S_W] = load / foot.stiffness
+    elif foot.kind == "rock":
+        foot_st[S_W] = load / foot.k2             # on the virgin elastic line, d_r = 0
+    foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_K2
+
+
 def _shifted(rows: np.ndarray, tau: float) -> np.ndarray:
     """Piece rows ``tau`` later: what one end sent, arriving at the other."""
     out = rows.copy()
@@ -1205,7 +1231,7 @@ def solve(p: RodParams) -> RodResult:
     scale = max(z * (math.sqrt(top.velocity ** 2 + fall) + horn_speed) if top.kind == "mass"
                 else 0.0,
                 abs(top.force),
-                z * abs(p.rod_velocity),
+                z * abs(p.rod_velocity), abs(p.preload),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
     rate_max = max(_rates(top, foot, z))
     x, to_coef, q, xs, gauss_x, gauss_w = _basis(p.nodes)
@@ -1227,13 +1253,19 @@ def solve(p: RodParams) -> RodResult:
         foot_st[S_PHASE] = PH_K1 if foot.threshold == 0.0 else PH_K2
     hist = _piece_rows(top.history)
     # the rod moving at V, stress-free: f = Z V / 2 and g = -Z V / 2 everywhere (M60)
-    sent_down = _piece_rows([Piece(-tau, 0.0, np.array([0.5 * z * p.rod_velocity]))], P_C + nodes)
-    sent_up = _piece_rows([Piece(-tau, 0.0, np.array([-0.5 * z * p.rod_velocity]))], P_C + nodes)
+    # and compressed by the preload P: N = P, so f = (P + Z V) / 2 and g = (P - Z V) / 2
+    sent_down = _piece_rows([Piece(-tau, 0.0, np.array([0.5 * (p.preload + z * p.rod_velocity)]))],
+                            P_C + nodes)
+    sent_up = _piece_rows([Piece(-tau, 0.0, np.array([0.5 * (p.preload - z * p.rod_velocity)]))],
+                          P_C + nodes)
+    if p.preload != 0.0:
+        _preload(p, foot_st)
     events, top_q, foot_q, t_win = [], [], [], []
     ledger = {k: [] for k in ("rod_energy", "rod_momentum", "mass_energy", "top_spring_energy",
                               "foot_elastic_energy", "foot_work", "dissipation", "radiated",
                               "horn_work", "horn_loss", "total_energy")}
-    foot_work = 0.0
+    # the work done on the foot before t = 0 to hold the preload: its spring's energy
+    foot_work = _foot_elastic_energy(foot, foot_st)
     status, n_pieces = 0, 0
 
     def record(t):
