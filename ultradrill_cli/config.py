@@ -341,6 +341,9 @@ class Stem(Part):
     length: Annotated[Length, Positive] = 0.1
     mass: Annotated[Mass, Positive] | None = Field(None, description="null: from length, diameter")
     spring_force: Annotated[Force, NonNegative] = 0.0
+    model: Literal["rigid", "elastic"] = Field(
+        "rigid", description="udrill impact: rigid (a rigid body, eq. 15 at the block's "
+        "impacts) or elastic (a 1-D rod carrying stress waves, docs/model.md 5.7.3)")
 
     @property
     def mass_kg(self) -> float:
@@ -470,6 +473,12 @@ class ImpactSettings(Strict):
         "stiffness, damping at calibration.loaded_q), driven at the drive voltage and kicked "
         "by every impact (docs/model.md 5.5); u0 is then unused")
     initial: ImpactInitial = ImpactInitial()
+    foot_radiation: bool = Field(True, description="stem.model elastic: the stem's foot "
+                                 "radiates waves into the rock while it touches (Lysmer's "
+                                 "dashpot, docs/model.md (M68))")
+    contact_stiffness: Annotated[Stiffness, Positive] | None = Field(
+        None, description="stem.model elastic: a linear contact stiffness between block and "
+        "stem top (docs/model.md (M64)); null: direct contact (M63)")
 
 
 LOADED_Q = 422.0

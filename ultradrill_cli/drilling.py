@@ -119,10 +119,11 @@ def _transducer_figures(key: str) -> dict:
     return dict(transducer.analyze(cfg).figures)
 
 
-def solve_impact(cfg: DrillConfig) -> impact.ImpactResult:
+def solve_impact(cfg: DrillConfig, progress=None):
     """``udrill impact``: the free mass of a config, its horn resolved by :func:`horn_motion`.
 
-    docs/model.md section 2; pure: config in, result out.
+    docs/model.md section 2 (``stem.model: rigid``) or 5.7.3 (``elastic``:
+    :func:`elastic_impact.solve`); pure: config in, result out.
 
     Parameters
     ----------
@@ -130,14 +131,26 @@ def solve_impact(cfg: DrillConfig) -> impact.ImpactResult:
         A validated config; ``free_mass``, ``stem``, ``rock``, ``environment`` and
         ``simulation.impact`` are used (the transducer too when ``simulation.impact.u0`` or
         ``f`` is null).
+    progress : callable, optional
+        The elastic stem's long runs report ``progress(t_s, events)``; the rigid solver none.
 
     Returns
     -------
-    ImpactResult
+    ImpactResult or ElasticImpactResult
         Status 0 (end of the run reached) or the code of what stopped it
         (``result.MESSAGES["impact"]``), the event table, the sampled trajectories and
         ``summary()``.
+
+    Raises
+    ------
+    ConfigError
+        ``stem.model: elastic`` with what its chain does not model yet (the fields to change).
     """
+    if cfg.stem.model == "elastic":
+        from . import elastic_impact
+
+        elastic_impact.check_supported(cfg)
+        return elastic_impact.solve(cfg, horn_motion(cfg), progress=progress)
     return impact.solve(cfg, horn_motion(cfg))
 
 

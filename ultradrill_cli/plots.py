@@ -714,7 +714,51 @@ def impedance_figures(path: Path) -> list[tuple[str, Figure]]:
 
 def impact_figures(path: Path) -> list[tuple[str, Figure]]:
     data = read_group(path, "impact")
-    return [("trajectories", trajectories_figure(data)), ("return_map", return_map_figure(data))]
+    figs = [("trajectories", trajectories_figure(data)), ("return_map", return_map_figure(data))]
+    if "rock_force" in data.arrays:             # the elastic stem's
+        figs.append(("rock_force", rock_force_figure(data)))
+    return figs
+
+
+def rock_force_figure(data: GroupData) -> Figure:
+    """The elastic stem's forces against time over the sampled window: at the rock (the
+    foot) and between block and stem top; below, the first blow from the block's landing for
+    six round trips of the stem, where the stress waves' steps show."""
+    a = data.arrays
+    t_ms = np.asarray(a["time"]) * 1e3
+    rock, top = np.asarray(a["rock_force"], float), np.asarray(a["top_force"], float)
+    te, kinds, _ = _events(data)
+    te_ms = te * 1e3
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(2, 1, figsize=(9, 7), constrained_layout=True)
+        # the first blow: from just before the block's first landing to six round trips on
+        tau_ms = 1e3 * (data.summary.get("stem_transit_time_s") or 2e-5)
+        landings = te_ms[(kinds == "stem") & (te_ms >= t_ms[0])] if len(t_ms) else []
+        windows = [(t_ms[0], t_ms[-1]) if len(t_ms) else (0.0, 1.0)]
+        if len(landings) and landings[0] < t_ms[-1]:
+            windows.append((landings[0] - 0.25 * tau_ms, landings[0] + 12 * tau_ms))
+        for ax, window in zip(axes, windows):
+            sel = (t_ms >= window[0]) & (t_ms <= window[1])
+            f_r, unit = scaled(np.concatenate([rock[sel], top[sel], [1.0]]), "N")
+            ax.plot(t_ms[sel], rock[sel] * f_r, color="C3", lw=1.0, gid="rock_force",
+                    label="at the rock (stem's foot)")
+            ax.plot(t_ms[sel], top[sel] * f_r, color="C1", lw=0.8, alpha=0.8, gid="top_force",
+                    label="block on the stem's top")
+            ax.set_xlim(*window)
+            ax.set_xlabel(label("time", "ms"))
+            ax.set_ylabel(label("force", unit))
+            ax.grid(True, alpha=0.3)
+        s = data.summary
+        axes[0].set_title(f"Elastic stem: forces over the sampled window; {s.get('blows', 0)} "
+                          f"blows in the run, peak {s.get('peak_rock_force_n') or 0:.0f} N")
+        axes[0].legend(loc="best", fontsize=8)
+        if len(windows) > 1:
+            axes[1].set_title(f"the first blow, from the block's landing: {windows[1][0]:.3f} to "
+                              f"{windows[1][1]:.3f} ms (a round trip 2L/c = {2e3 * tau_ms:.1f} us)")
+        else:
+            axes[1].set_visible(False)
+        fig.suptitle(_run_title(data), fontsize=9, color="0.35")
+    return fig
 
 
 def sweep_figures(path: Path) -> Iterator[tuple[str, Figure]]:

@@ -52,6 +52,7 @@ Ends:
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import NamedTuple
@@ -68,6 +69,9 @@ MESSAGES = {
     0: "reached the end of the run",
     1: "stopped after max_pieces pieces",
     2: "events chatter: more than 8 events at one instant",
+    3: "stopped after max_events events",
+    4: "stopped after max_wall_s of wall time",
+    5: "the block is pinched between the stem's top and the horn (not modelled: the run stops)",
 }
 
 RATE_TIMES_PIECE = 8.0
@@ -88,13 +92,13 @@ NQ = len(QUANTITIES)
 
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
 S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
-    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK = range(16)
-S_SIZE = 16
+    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK, S_PEAK = range(17)
+S_SIZE = 17
 
 # an end's parameters
 E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1, \
-    E_F0, E_HAMP, E_HW, E_HPH = range(16)
-E_SIZE = 16
+    E_F0, E_HAMP, E_HW, E_HPH, E_ZENO = range(17)
+E_SIZE = 17
 # E_HAMP, E_HW, E_HPH: the horn's vibration, amplitude (m), angular frequency (rad/s) and phase
 # at t = 0 (rad): its face at E_HORN - E_HAMP cos(E_HW t + E_HPH), down the rod
 
@@ -102,9 +106,14 @@ TOP_MASS, TOP_FREE, TOP_INCIDENT, TOP_FORCE, TOP_VELOCITY = range(5)
 TOP_KINDS = ("mass", "free", "incident", "force", "velocity")
 FOOT_FREE, FOOT_WALL, FOOT_SPRING, FOOT_ROCK = range(4)
 FOOT_KINDS = ("free", "wall", "spring", "rock")
-PH_CONTACT, PH_FREE, PH_K1, PH_K2 = range(4)
-EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD, EV_HORN = range(6)
-EVENT_NAMES = ("contact", "separation", "release", "crush", "unload", "horn")
+PH_CONTACT, PH_FREE, PH_K1, PH_K2, PH_ON_HORN = range(5)
+EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD, EV_HORN, EV_HORN_RELEASE, \
+    EV_PINCH = range(8)
+EVENT_NAMES = ("contact", "separation", "release", "crush", "unload", "horn", "horn_release",
+               "pinch")
+ADV_OK, ADV_CHATTER, ADV_PINCH = 0, 1, 2
+"""What :func:`advance_end` returns first: the window done, events chattering (more than 8 at
+one instant), or the block pinched between the stem's top and the horn (not modelled)."""
 WHERE_TOP, WHERE_FOOT = 0, 1
 
 # the run's context: limits in, counters out
@@ -114,8 +123,12 @@ C_SIZE = 14
 # C_MERGE: an arriving breakpoint whose jump is at most this (N) is tried as a soft join
 # (0: never); C_MERGED / C_KEPT count the breakpoints so tried that were merged / kept
 
-# an event row: [t, where, kind, the end's force N]
-V_T, V_WHERE, V_KIND, V_VALUE = range(4)
+V_T, V_WHERE, V_KIND, V_VALUE, V_SURFACE, V_PEAK, V_W, V_VEL, V_MASS_V, V_MASS_X = range(10)
+V_SIZE = 10
+"""An event row: time, end, kind, the end's force N at the event; after it, at the foot, the
+rock's surface (the foot's position at which it touches, m down) and the largest force of
+the contact episode so far (N); the end's displacement and velocity (m, m/s, down) and, at
+the top, the mass's velocity and position (m/s, m)."""
 
 BRENT_TOL = 1e-15
 """Absolute and relative tolerance of an event's root, in the piece's own ``x`` on [-1, 1]."""
@@ -280,6 +293,22 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
     (node values at the times ``tn``; ``s = tn - t`` from the piece's start)."""
     kind = int(ep[E_KIND])
     f0 = ep[E_F0]                   # a constant force pressing on the top (N, compressive)
+    if kind == TOP_MASS and st[S_PHASE] == PH_ON_HORN:
+        # the block rides the horn's face (its stuck impacts' limit): X = H(t), the top free
+        out[:] = f0 - a
+        v = (out - a) / z
+        quant[S_N, :] = 0.0
+        quant[S_VEL, :] = v
+        quant[S_W, :] = st[S_W] + h * (q @ v)
+        wt = ep[E_HW] * tn + ep[E_HPH]
+        quant[S_MASS_X, :] = _horn_face(ep, tn)
+        quant[S_MASS_V, :] = ep[E_HAMP] * ep[E_HW] * np.sin(wt)
+        evg[0, :] = quant[S_W] - quant[S_MASS_X]          # the stem's top reaching it: a pinch
+        evk[0] = EV_PINCH
+        # the face's acceleration down, less g: it holds the block while >= 0 (M17)
+        evg[1, :] = ep[E_HAMP] * ep[E_HW] ** 2 * np.cos(wt) - ep[E_GRAV]
+        evk[1] = EV_HORN_RELEASE
+        return 2
     if kind == TOP_FREE or (kind == TOP_MASS and st[S_PHASE] == PH_FREE):
         out[:] = f0 - a                                    # free end under f0: f + g = f0
         v = (out - a) / z
@@ -325,7 +354,7 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         quant[S_MASS_X, :] = x
         evg[0, :] = quant[S_N]
         evk[0] = EV_SEPARATION
-        return 1
+        return _horn_watch(ep, quant, evg, evk, tn)
     # (M64): N = kc (X - w), m V' = -N, Z w' = N - 2 g
     a_mat = np.empty((2, 2))
     a_mat[0, 0], a_mat[0, 1], a_mat[1, 0], a_mat[1, 1] = -kc / z, kc, -1.0 / m, 0.0
@@ -344,7 +373,18 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
     quant[S_MASS_X, :] = x
     evg[0, :] = y[0]
     evk[0] = EV_SEPARATION
-    return 1
+    return _horn_watch(ep, quant, evg, evk, tn)
+
+
+@njit
+def _horn_watch(ep, quant, evg, evk, tn):
+    """With the mass on the top, the horn is watched too: the stem carrying the block up to
+    it is the pinch, which is not modelled (the run stops there)."""
+    if math.isinf(ep[E_HORN]):
+        return 1
+    evg[1, :] = quant[S_MASS_X] - _horn_face(ep, tn)
+    evk[1] = EV_PINCH
+    return 2
 
 
 @njit
@@ -441,17 +481,39 @@ def _top_event(ep, st, kind, t):
     :func:`impact_laws.horn_impact`; its restitution loss and the work the horn did, booked)."""
     if kind == EV_HORN:
         v, m = st[S_MASS_V], ep[E_MASS]
-        uh = ep[E_HAMP] * ep[E_HW] * math.sin(ep[E_HW] * t + ep[E_HPH])    # down the rod
+        wt = ep[E_HW] * t + ep[E_HPH]
+        uh = ep[E_HAMP] * ep[E_HW] * math.sin(wt)        # the face's velocity, down the rod
         vp = horn_impact(v, uh, ep[E_A1])
         loss = 0.5 * m * (v - uh) ** 2 * (1.0 - ep[E_A1] * ep[E_A1])
+        # the block would be back on the face within zeno_time (its relative speed against the
+        # face's acceleration beyond g): the impacts accumulate; it sticks, riding the horn
+        # (the rigid solver's rule (M15)-(M17)); the relative motion left is lost
+        over = ep[E_HAMP] * ep[E_HW] ** 2 * math.cos(wt) - ep[E_GRAV]
+        if over > 0.0 and (vp - uh) <= 0.5 * over * ep[E_ZENO]:
+            loss += 0.5 * m * (vp - uh) ** 2
+            vp = uh
+            st[S_PHASE] = PH_ON_HORN
         st[S_HORN_LOSS] += loss
         st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + loss
         st[S_MASS_V] = vp
+        return
+    if kind == EV_HORN_RELEASE:
+        st[S_PHASE] = PH_FREE
+        return
+    if kind == EV_PINCH:        # the run stops here (not modelled)
         return
     st[S_PHASE] = PH_FREE if kind == EV_SEPARATION else PH_CONTACT
     st[S_N] = 0.0
     if math.isinf(ep[E_KC]):
         st[S_MASS_X] = st[S_W]                             # in direct contact: one body
+
+
+@njit
+def _event_state(events, i, st):
+    """The end's state after the event of row ``i`` into its columns."""
+    events[i, V_SURFACE], events[i, V_PEAK] = st[S_SURFACE], st[S_PEAK]
+    events[i, V_W], events[i, V_VEL] = st[S_W], st[S_VEL]
+    events[i, V_MASS_V], events[i, V_MASS_X] = st[S_MASS_V], st[S_MASS_X]
 
 
 @njit
@@ -464,6 +526,7 @@ def _foot_event(ep, st, kind, t):
     k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
     if kind == EV_CONTACT:
         st[S_N] = 0.0
+        st[S_PEAK] = 0.0            # a new contact episode
         st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
         if ep[E_DAMP] > 0.0:        # met before its spring had relaxed: what is left of it
             ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
@@ -724,8 +787,9 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
 
     Returns
     -------
-    ok : bool
-        False when events chatter (more than 8 at one instant).
+    code : int
+        ``ADV_OK``; ``ADV_CHATTER`` when events chatter (more than 8 at one instant);
+        ``ADV_PINCH`` at a pinch (the event recorded, the end's state at it).
     sent, n_sent : ndarray, int
         Piece rows of the wave the end sends.
     quantities, n_q : ndarray, int
@@ -737,7 +801,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
     nq_end = NQ if (where == WHERE_TOP and int(ep[E_KIND]) == TOP_MASS) else 3
     sent = np.zeros((16, P_C + nodes))
     quants = np.zeros((16, 2 + NQ * nodes))
-    events = np.zeros((4, 4))
+    events = np.zeros((4, V_SIZE))
     n_sent, n_q, n_ev = 0, 0, 0
     a, hv, out = np.empty(nodes), np.empty(nodes), np.empty(nodes)
     quant = np.zeros((NQ, nodes))
@@ -805,7 +869,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
             if fired >= 0 and fired_at == 0.0:
                 same_instant += 1
                 if same_instant > 8:
-                    return False, sent, n_sent, quants, n_q, events, n_ev
+                    return ADV_CHATTER, sent, n_sent, quants, n_q, events, n_ev
                 events = _room(events, n_ev)
                 events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
                 events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, quant[S_N, 0]
@@ -814,6 +878,9 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                     _top_event(ep, st, kind, t)
                 else:
                     _foot_event(ep, st, kind, t)
+                _event_state(events, n_ev - 1, st)
+                if kind == EV_PINCH:
+                    return ADV_PINCH, sent, n_sent, quants, n_q, events, n_ev
                 hard = True
                 continue
             same_instant = 0
@@ -837,9 +904,17 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 quants[n_q, 2 + k * nodes:2 + (k + 1) * nodes] = to_coef @ quant[k]
             n_q += 1
             hard = fired >= 0
+            if where == WHERE_FOOT and st[S_PHASE] != PH_FREE:
+                st[S_PEAK] = max(st[S_PEAK], quant[S_N].max())
             if where == WHERE_FOOT and ep[E_DAMP] > 0.0 and st[S_PHASE] != PH_FREE:
                 # the dashpot's work on the piece: c int v^2 dt (Clenshaw-Curtis weights)
                 st[S_RADIATED] += ep[E_DAMP] * h * (q[nodes - 1] @ (quant[S_VEL] ** 2))
+            if where == WHERE_TOP and st[S_PHASE] == PH_ON_HORN:
+                # riding the horn, the block's energy is the horn's work (less gravity's)
+                m, g = ep[E_MASS], ep[E_GRAV]
+                st[S_HORN_WORK] += (0.5 * m * quant[S_MASS_V, nodes - 1] ** 2
+                                    - m * g * quant[S_MASS_X, nodes - 1]
+                                    - 0.5 * m * st[S_MASS_V] ** 2 + m * g * st[S_MASS_X])
             for k in range(nq_end):
                 st[k] = quant[k, nodes - 1]
             while stop == b1 and wk < bj and br[wk] < t + h - eps:
@@ -858,7 +933,10 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                     _top_event(ep, st, kind, t)
                 else:
                     _foot_event(ep, st, kind, t)
-    return True, sent, n_sent, quants, n_q, events, n_ev
+                _event_state(events, n_ev - 1, st)
+                if kind == EV_PINCH:
+                    return ADV_PINCH, sent, n_sent, quants, n_q, events, n_ev
+    return ADV_OK, sent, n_sent, quants, n_q, events, n_ev
 
 
 @njit
@@ -953,7 +1031,11 @@ class Top:
     down; 0: none) and, ``horn_gap`` (m) above its start, meets a still horn (a rigid face)
     that returns it with the restitution ``restitution`` (eq. 11).  The horn's tip may vibrate:
     ``u = horn_amplitude cos(2 pi horn_frequency t + horn_phase)`` (m, up, away from the rod;
-    ``horn_gap`` is then to its rest position), the paper's prescribed horn (eq. 6).
+    ``horn_gap`` is then to its rest position), the paper's prescribed horn (eq. 6).  A block
+    that would strike it again within ``zeno_time`` (s; 0: never) rides it instead until the
+    face's acceleration no longer exceeds gravity (the rigid solver's rule, (M15)-(M17)); the
+    stem's top reaching the block then, or the horn reaching the block on the top, is the pinch,
+    which stops the run (status 5).
     ``force`` (N, compressive): a constant force on the rod's top from t = 0 (a free or mass
     top), the spring's force and the stem's weight pressing the stem on the rock."""
 
@@ -970,6 +1052,7 @@ class Top:
     horn_amplitude: float = 0.0
     horn_frequency: float = 0.0
     horn_phase: float = 0.0
+    zeno_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -999,9 +1082,12 @@ class RodParams:
     ``threshold``; 0: stress-free),
     the duration (s), the Chebyshev ``nodes`` per piece, the coefficient floor ``tol`` and the
     resolution ``resolve`` (a piece is halved until its last two coefficients are below it;
-    both relative to the run's force scale), ``merge``: an arriving breakpoint whose jump is
+    both relative to the run's force scale), ``keep_pieces`` (s: the ends' quantities are kept
+    for the windows that start before it; inf: all), ``max_events``, ``max_wall_s``, ``merge``: an arriving breakpoint whose jump is
     at most ``merge`` times ``resolve`` is integrated across as a soft join when the piece
-    over it is resolved (0: every breakpoint stays; docs/model.md 5.7, "Merging"), dense sampling (``sample_dt`` s, 0: none) and the
+    over it is resolved (0: every breakpoint stays; docs/model.md 5.7, "Merging"), dense
+    sampling (``sample_dt`` s, 0: none; taken window by window up to ``sample_until`` s, so a
+    long run need not keep its pieces) and the
     ``kernel``: ``"numba"`` compiled (needs numba), ``"python"`` the very same functions
     uncompiled, ``"auto"`` compiled when numba can be imported."""
 
@@ -1018,6 +1104,10 @@ class RodParams:
     max_pieces: int = 2_000_000
     kernel: str = "auto"
     merge: float = 64.0
+    max_events: int = 10 ** 9
+    max_wall_s: float = math.inf
+    keep_pieces: float = math.inf
+    sample_until: float = math.inf
 
 
 @dataclass
@@ -1046,6 +1136,8 @@ class RodResult:
     foot_pieces: EndPieces
     samples: dict
     counters: dict
+    event_rows: np.ndarray = None
+    """Every event's row (the ``V_*`` columns: the ends' state after it)."""
 
     def summary(self) -> dict:
         """The run's figures (plain JSON types)."""
@@ -1138,6 +1230,9 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
             raise ValueError("top: a vibrating horn needs a finite horn_gap")
         ep[E_HAMP], ep[E_HW] = top.horn_amplitude, 2.0 * math.pi * top.horn_frequency
         ep[E_HPH] = top.horn_phase
+        if not (top.zeno_time >= 0.0 and math.isfinite(top.zeno_time)):
+            raise ValueError(f"top: zeno_time must be finite and >= 0, got {top.zeno_time!r}")
+        ep[E_ZENO] = top.zeno_time
     else:
         if foot.kind not in FOOT_KINDS:
             raise ValueError(f"unknown foot kind {foot.kind!r}")
@@ -1194,6 +1289,30 @@ def _preload(p: RodParams, foot_st: np.ndarray) -> None:
     foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_K2
 
 
+def _sample(samples: dict, t0: float, t1: float, dt: float, tq, fq, nodes: int, kernel: str,
+            mass: bool) -> None:
+    """Append the ends' quantities at the sample times ``k dt`` in ``[t0, t1)`` (one window's
+    quantity rows ``tq``, ``fq``) to the lists of ``samples``."""
+    ts = np.arange(math.ceil(t0 / dt - 1e-9), math.ceil(t1 / dt - 1e-9)) * dt
+    ts = ts[(ts >= t0) & (ts < t1)]
+    samples.setdefault("t", []).append(ts)
+    for name, rows in (("top", tq), ("foot", fq)):
+        ends = EndPieces(rows, QUANTITIES, nodes, kernel)
+        for qn in ("N", "v", "w") + (("V", "X") if mass and name == "top" else ()):
+            key = f"{name}_{qn}" if qn in ("N", "v", "w") else f"mass_{qn}"
+            samples.setdefault(key, []).append(evaluate(ends, qn, ts))
+
+
+def _impulse(rows: np.ndarray, nodes: int) -> float:
+    """``int N dt`` over an end's quantity rows (the N block: Chebyshev coefficients in columns
+    2 .. 2 + nodes; ``int T_k = 2 / (1 - k^2)`` for even k, 0 for odd)."""
+    if rows.shape[0] == 0:
+        return 0.0
+    k = np.arange(0, nodes, 2, dtype=float)
+    half = 0.5 * (rows[:, 1] - rows[:, 0])
+    return float(np.sum(half * (rows[:, 2:2 + nodes:2] @ (2.0 / (1.0 - k ** 2)))))
+
+
 def _shifted(rows: np.ndarray, tau: float) -> np.ndarray:
     """Piece rows ``tau`` later: what one end sent, arriving at the other."""
     out = rows.copy()
@@ -1202,7 +1321,7 @@ def _shifted(rows: np.ndarray, tau: float) -> np.ndarray:
     return out
 
 
-def solve(p: RodParams) -> RodResult:
+def solve(p: RodParams, progress=None) -> RodResult:
     """Waves in the rod between its two ends (docs/model.md 5.7).
 
     The per-piece work (:func:`advance_end`, the ledger's integrals, :func:`evaluate`) is
@@ -1213,6 +1332,8 @@ def solve(p: RodParams) -> RodResult:
     ----------
     p : RodParams
         The rod, its ends, the initial velocity, the duration, the nodes per piece.
+    progress : callable, optional
+        Called as ``progress(t, events)`` (s, count) about every 0.2 s of wall time.
 
     Returns
     -------
@@ -1266,6 +1387,8 @@ def solve(p: RodParams) -> RodResult:
                               "horn_work", "horn_loss", "total_energy")}
     # the work done on the foot before t = 0 to hold the preload: its spring's energy
     foot_work = _foot_elastic_energy(foot, foot_st)
+    foot_impulse = 0.0
+    samples = {}
     status, n_pieces = 0, 0
 
     def record(t):
@@ -1297,6 +1420,8 @@ def solve(p: RodParams) -> RodResult:
 
     record(0.0)
     n_win = int(math.ceil(p.duration / tau - 1e-9))
+    wall0 = time.perf_counter()
+    wall_note, n_events = wall0, 0
     for k in range(n_win):
         t0, t1 = k * tau, (k + 1) * tau
         g_in, f_in = _shifted(sent_up, tau), _shifted(sent_down, tau)
@@ -1308,12 +1433,21 @@ def solve(p: RodParams) -> RodResult:
             WHERE_FOOT, ep_foot, z, st_foot, f_in, len(f_in), hist, 0, t0, t1, cx,
             x, to_coef, q, xs)
         events += [ev_top[:n_ev_top], ev_foot[:n_ev_foot]]
-        if not (ok_top and ok_foot):
+        n_events += n_ev_top + n_ev_foot
+        if ADV_PINCH in (ok_top, ok_foot):
+            status = 5
+            break
+        if ok_top != ADV_OK or ok_foot != ADV_OK:
             status = 2
             break
         sent_down, top_st, sent_up, foot_st = sd[:n_sd], st_top, su[:n_su], st_foot
-        top_q.append(tq[:n_tq])
-        foot_q.append(fq[:n_fq])
+        if t0 < p.keep_pieces:
+            top_q.append(tq[:n_tq])
+            foot_q.append(fq[:n_fq])
+        if p.sample_dt > 0 and t0 < p.sample_until:
+            _sample(samples, t0, min(t1, p.sample_until), p.sample_dt, tq[:n_tq], fq[:n_fq],
+                    nodes, p.kernel, top.kind == "mass")
+        foot_impulse += _impulse(fq[:n_fq], nodes)
         # the work on the foot's law: the power N v = (f^2 - g^2) / Z in and out (M66)
         foot_work += (integrals(f_in, len(f_in), gauss_x, gauss_w)[1]
                       - integrals(sent_up, len(sent_up), gauss_x, gauss_w)[1]) / z
@@ -1322,8 +1456,19 @@ def solve(p: RodParams) -> RodResult:
         if n_pieces > p.max_pieces:
             status = 1
             break
+        if n_events >= p.max_events:
+            status = 3
+            break
+        if k % 64 == 63:
+            now = time.perf_counter()
+            if now - wall0 > p.max_wall_s:
+                status = 4
+                break
+            if progress is not None and now - wall_note > 0.2:
+                progress(t1, n_events)
+                wall_note = now
 
-    ev = np.concatenate(events) if events else np.zeros((0, 4))
+    ev = np.concatenate(events) if events else np.zeros((0, V_SIZE))
     ev = ev[np.argsort(ev[:, V_T], kind="stable")]
     width = 2 + NQ * nodes
     top_pieces = EndPieces(np.concatenate(top_q) if top_q else np.zeros((0, width)),
@@ -1331,26 +1476,19 @@ def solve(p: RodParams) -> RodResult:
                            p.kernel)
     foot_pieces = EndPieces(np.concatenate(foot_q) if foot_q else np.zeros((0, width)),
                             QUANTITIES[:3], nodes, p.kernel)
-    samples = {}
-    if p.sample_dt > 0 and len(t_win) > 1:
-        ts = np.arange(0.0, t_win[-1], p.sample_dt)
-        samples = {"t": ts}
-        for name, qs in (("top", top_pieces), ("foot", foot_pieces)):
-            for qn in ("N", "v", "w"):
-                samples[f"{name}_{qn}"] = evaluate(qs, qn, ts)
-        if top.kind == "mass":
-            samples["mass_V"] = evaluate(top_pieces, "V", ts)
+    samples = {k: np.concatenate(v) for k, v in samples.items()}
     counters = dict(pieces=n_pieces, max_terms=int(cx[C_MAX_TERMS]),
                     truncated=float(cx[C_TRUNCATED]), halvings=int(cx[C_HALVINGS]),
                     unresolved=int(cx[C_UNRESOLVED]), tail=float(cx[C_TAIL]),
                     merged=int(cx[C_MERGED]), kept=int(cx[C_KEPT]),
-                    advance=float(foot_st[S_ADVANCE]), windows=len(t_win) - 1)
+                    advance=float(foot_st[S_ADVANCE]), windows=len(t_win) - 1,
+                    foot_impulse=foot_impulse)
     return RodResult(
         status=status, message=MESSAGES[status], params=p,
         event_t=ev[:, V_T].copy(),
         event_where=np.array([("top", "foot")[int(w)] for w in ev[:, V_WHERE]], dtype=object),
         event_kind=np.array([EVENT_NAMES[int(k)] for k in ev[:, V_KIND]], dtype=object),
-        event_value=ev[:, V_VALUE].copy(),
+        event_value=ev[:, V_VALUE].copy(), event_rows=ev,
         t_win=np.array(t_win), ledger={k: np.array(v) for k, v in ledger.items()},
         top_pieces=top_pieces, foot_pieces=foot_pieces, samples=samples, counters=counters)
 

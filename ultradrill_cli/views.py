@@ -63,6 +63,11 @@ def impact_groups(res) -> dict:
         "y": Var(res.y_samples, "m", ("time",), "impact block position y(t)"),
         "u": Var(res.u_samples, "m", ("time",), "horn tip position u(t)"),
     }
+    if getattr(res, "rock_force_samples", None) is not None:     # the elastic stem's
+        traj["rock_force"] = Var(res.rock_force_samples, "N", ("time",),
+                                 "force of the stem's foot on the rock (elastic stem)")
+        traj["top_force"] = Var(res.top_force_samples, "N", ("time",),
+                                "force between the block and the stem's top (elastic stem)")
     ev_coords = {"event": Var(np.arange(len(res.t)), "1", ("event",), "event number")}
     events = {}
     for name, unit, desc in IMPACT_EVENT_COLUMNS:

@@ -190,11 +190,14 @@ def run(command: str, config: Optional[Path], sets: Optional[list[str]], out: Op
 
 def _solve(solver: solvers.Solver, cfg: DrillConfig, quiet: bool = False,
            progress: Optional[Callable[..., str]] = None):
+    from ..config import ConfigError
     try:
         with progress_line(f"udrill {solver.name}: {solver.doc}", quiet) as note:
             if progress is None:
                 return solver.solve(cfg)
             return solver.solve(cfg, progress=lambda *step: note(progress(*step)))
+    except ConfigError as exc:      # a combination the solver cannot run: the fields to change
+        fail_config(exc)
     except (ValueError, ArithmeticError, RuntimeError) as exc:
         if os.environ.get("UDRILL_DEBUG"):
             raise

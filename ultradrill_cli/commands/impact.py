@@ -26,4 +26,9 @@ def impact(config: ConfigArg = None, set_: SetOpt = None, out: OutOpt = None,
         sets.append(f"simulation.impact.duration={duration!r}")
     if max_events is not None:
         sets.append(f"simulation.impact.max_events={max_events}")
-    run("impact", config, sets, out, as_json, no_save, plot)
+    run("impact", config, sets, out, as_json, no_save, plot, progress=_progress)
+
+
+def _progress(t: float, events: int) -> str:
+    """The live line of a long run (the elastic stem's): simulated time and events so far."""
+    return f"{t * 1e3:.2f} ms simulated, {events} events"

@@ -1,0 +1,305 @@
+"""``udrill impact`` on the elastic stem: the free mass between the horn and a stem that
+carries stress waves (``docs/model.md`` 5.7.3; issue 14).
+
+The chain is solved by the rod solver (:mod:`ultradrill_cli.rod`), whose top is the free
+mass's stage: the block in flight under gravity, the vibrating horn above it (the paper's
+prescribed tip, eq. 6, with eq. 11 at its impacts), the block on the stem's top in direct
+contact (M63) or behind a contact stiffness (M64) -- no restitution there: the waves make the
+rebound --, the spring force and the stem's weight on the top, and the foot on the rock's
+threshold law (M50) with removal and, by default, its radiation into the rock (M68). Exact
+between events (d'Alembert along the rod, the ends' laws spectrally), so the cost grows with
+the simulated time and with the events whose wave fronts are still ringing in the stem.
+
+What it does not do yet (refused with the field to change): the free transducer body
+(``simulation.impact.body_free``), the oscillator horn, the paper mode without rock; a
+pinch (the stem pushed up to the horn) is not modelled as the rigid solver's pinched phase.
+
+Coordinates of the result: as the rigid solver's, z up from the rock towards the transducer,
+relative to the horn tip's rest position (``x`` the stem's top, ``y`` the block, ``u`` the
+tip); the rod solver's run positions down the rod from the stem's top at the start.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import paper
+from .config import ConfigError
+
+KINDS = {("top", "contact"): "stem", ("top", "separation"): "release", ("top", "horn"): "horn",
+         ("foot", "contact"): "rock_contact", ("foot", "release"): "rock_release",
+         ("foot", "crush"): "rock_crush", ("foot", "unload"): "rock_unload",
+         ("top", "horn_release"): "horn_release", ("top", "pinch"): "pinch"}
+"""The rod solver's events as the free mass's event kinds: ``stem`` the block landing on the
+stem's top, ``release`` its leaving it, ``horn_release`` its leaving the horn it rode,
+``pinch`` the stem carrying it up to the horn (the run stops there)."""
+
+STATUS = {0: 0, 3: 1, 4: 2, 2: 4, 1: 2, 5: 3}
+"""The rod solver's status -> the impact solver's (result.MESSAGES["impact"]); its piece cap
+(1) is set out of reach and reported as the wall-time stop should it ever be met."""
+
+
+def check_supported(cfg) -> None:
+    """Refuse, with the fields to change, what the elastic chain does not model yet."""
+    s = cfg.simulation.impact
+    rows = []
+    if s.mode != "rock":
+        rows.append(("simulation.impact.mode", repr(s.mode), "rock with stem.model elastic "
+                     "(the paper's literal mode has no rock for the stem's foot)"))
+    if s.horn != "prescribed":
+        rows.append(("simulation.impact.horn", repr(s.horn), "prescribed with stem.model "
+                     "elastic (the oscillator horn on the elastic stem is not built yet)"))
+    if s.body_free:
+        rows.append(("simulation.impact.body_free", "true", "false with stem.model elastic "
+                     "(the free transducer body on the elastic stem is not built yet)"))
+    if s.mass_ratio is not None:
+        rows.append(("simulation.impact.mass_ratio", repr(s.mass_ratio), "null with stem.model "
+                     "elastic (the rod's mass comes from stem.length, diameter, material)"))
+    y0 = s.initial.y0 if s.initial.y0 is not None else s.initial.x0
+    if not y0 < 0:
+        rows.append(("simulation.impact.initial", f"x0={s.initial.x0!r}, y0={s.initial.y0!r}",
+                     "the block below the horn's rest position (y0 < 0)"))
+    if s.initial.y0 is not None and s.initial.y0 < s.initial.x0:
+        rows.append(("simulation.impact.initial.y0", repr(s.initial.y0),
+                     f"at or above the stem's top x0 = {s.initial.x0!r}"))
+    if rows:
+        raise ConfigError(rows, "not supported on the elastic stem")
+
+
+def rod_params(cfg, horn):
+    """The chain of a validated config as a :class:`ultradrill_cli.rod.RodParams`, and the
+    rock law and stem weight it used: ``(params, law, top_force_n, foot_damping_n_s_m)``."""
+    from .contact import radiation_damping, stem_rod
+    from .rock import blow_law
+    from .rod import Foot, RodParams, Top
+
+    check_supported(cfg)
+    s = cfg.simulation.impact
+    ini = s.initial
+    rod = stem_rod(cfg)
+    g = cfg.environment.gravity
+    law = blow_law(cfg)
+    # the spring's force and the stem's weight, on the stem's top (the weight is a body force:
+    # applied at the top, its static stress in the stem is left out, 0.2 N on 100 mm of steel)
+    force = cfg.stem.spring_force + rod.mass * g
+    y0 = ini.y0 if ini.y0 is not None else ini.x0
+    damping = (radiation_damping(cfg.stem.diameter / 2, cfg.rock.youngs_modulus,
+                                 cfg.rock.poisson_ratio, cfg.rock.density)
+               if s.foot_radiation else 0.0)
+    f = float(horn.frequency_hz)
+    top = Top(kind="mass", mass=cfg.free_mass.mass, velocity=-ini.ydot0, gap=y0 - ini.x0,
+              gravity=g, horn_gap=-y0, restitution=cfg.free_mass.alpha1,
+              horn_amplitude=float(horn.amplitude_m), horn_frequency=f,
+              horn_phase=math.fmod(2 * math.pi * f * ini.t0, 2 * math.pi), force=force,
+              zeno_time=s.zeno_time,
+              contact_stiffness=(s.contact_stiffness if s.contact_stiffness is not None
+                                 else math.inf))
+    foot = Foot(kind="rock", k1=law.k1, k2=law.k2, threshold=law.threshold, removal=True,
+                damping=damping)
+    preload = force if 0.0 < force < law.threshold else 0.0
+    if preload == 0.0 and force > 0.0:
+        raise ConfigError([("stem.spring_force", repr(cfg.stem.spring_force),
+                            f"with the stem's weight below the rock's threshold "
+                            f"{law.threshold:.4g} N (the stem starts at rest on the rock)")],
+                          "not supported on the elastic stem")
+    # null: 16 samples per horn period or per transit of the stem's waves, the finer
+    dt = s.sample_dt if s.sample_dt is not None else min(1.0 / (16 * f), rod.transit_time / 16)
+    params = RodParams(rod, top, foot, rod_velocity=-ini.xdot0, preload=preload,
+                       duration=s.duration, max_events=s.max_events, max_wall_s=s.max_wall_s,
+                       max_pieces=10 ** 15, keep_pieces=0.0, sample_dt=dt,
+                       sample_until=min(s.duration, s.sample_window))
+    return params, law, force, damping
+
+
+@dataclass
+class ElasticImpactResult:
+    """The free mass on the elastic stem: the event table in the rigid solver's columns (state
+    after each event, z up from the horn's rest position), dense samples over
+    ``simulation.impact.sample_window`` and the run's figures.
+
+    Column meanings that differ from the rigid solver's (:class:`impact.ImpactResult`): the
+    block's contact with the stem is not an instant, so ``impulse`` and ``energy_change`` are
+    the block's at ``horn`` events only (0 elsewhere) and ``stem_energy_change`` is 0;
+    ``xdot`` is the stem top's velocity at the event (before a jump a landing makes)."""
+
+    status: int
+    message: str
+    t: np.ndarray
+    kind: np.ndarray
+    x: np.ndarray
+    xdot: np.ndarray
+    y: np.ndarray
+    ydot: np.ndarray
+    impulse: np.ndarray
+    energy_change: np.ndarray
+    stem_energy_change: np.ndarray
+    rock_peak_force: np.ndarray
+    udot: np.ndarray
+    horn_impulse: np.ndarray
+    rock_surface: np.ndarray
+    t_samples: np.ndarray
+    x_samples: np.ndarray
+    y_samples: np.ndarray
+    u_samples: np.ndarray
+    rock_force_samples: np.ndarray
+    """The force of the stem's foot on the rock (N, compressive), on ``t_samples``."""
+    top_force_samples: np.ndarray
+    """The force between the block and the stem's top (N), on ``t_samples``."""
+    figures: dict
+    rod: object = field(repr=False, default=None)
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    @property
+    def stem_impacts(self) -> np.ndarray:
+        """Which events are stem impacts: the block landing on the stem after a flight of at
+        least the stem's round trip ``2 tau`` since it last left it (or since the start);
+        the shorter flights are the same blow's contacts again on the ringing top."""
+        landing = self.kind == "stem"
+        leaving = self.kind == "release"
+        round_trip = 2 * self.figures["stem_transit_time_s"]
+        last = -math.inf
+        out = np.zeros(len(self.t), bool)
+        for i in np.flatnonzero(landing | leaving):
+            if leaving[i]:
+                last = self.t[i]
+            else:
+                out[i] = self.t[i] - last >= round_trip
+        return out
+
+    def summary(self) -> dict:
+        """JSON-serialisable summary figures (plain floats, ints, str; None when undefined)."""
+        stem = self.stem_impacts
+        ts = self.t[stem]
+        n_stem = int(stem.sum())
+        f_mean = f_std = None
+        if n_stem >= 2 and ts[-1] > ts[0]:
+            dts = np.diff(ts)
+            f_mean = float((n_stem - 1) / (ts[-1] - ts[0]))
+            f_std = float(np.std(dts) / np.mean(dts) ** 2)
+        releases = self.kind == "rock_release"
+        peaks = self.rock_peak_force[releases]
+        return {
+            "status": int(self.status), "message": str(self.message), "mode": "rock",
+            "stem_model": "elastic",
+            **{k: self.figures[k] for k in ("horn_amplitude_m", "horn_frequency_hz",
+                                            "simulated_time_s")},
+            "events": int(len(self.t)),
+            "stem_impacts": n_stem,
+            "stem_contacts": int((self.kind == "stem").sum()),
+            "horn_impacts": int((self.kind == "horn").sum()),
+            "blows": int(releases.sum()),
+            "first_event_time_s": float(self.t[0]) if len(self.t) else None,
+            "first_event_kind": str(self.kind[0]) if len(self.t) else None,
+            "stem_impact_frequency_hz": f_mean,
+            "stem_impact_frequency_std_hz": f_std,
+            "peak_rock_force_n": float(peaks.max()) if peaks.size else None,
+            "mean_peak_rock_force_n": float(peaks.mean()) if peaks.size else None,
+            **{k: v for k, v in self.figures.items()
+               if k not in ("horn_amplitude_m", "horn_frequency_hz", "simulated_time_s")},
+            "paper": paper.block("impact"),
+        }
+
+
+def solve(cfg, horn, progress=None) -> ElasticImpactResult:
+    """The free mass of a validated config on its elastic stem, driven by the prescribed horn
+    ``horn`` (:class:`impact.PrescribedHorn`); pure but for ``progress(t_s, events)``, called
+    about every 0.2 s of wall time on long runs.
+
+    Raises :class:`ConfigError` (with the fields to change) for what the elastic chain does not
+    model yet (:func:`check_supported`)."""
+    import time
+
+    from . import result as result_mod
+    from . import rod as R
+
+    params, law, force, damping = rod_params(cfg, horn)
+    s = cfg.simulation.impact
+    t0, x0 = s.initial.t0, s.initial.x0
+    wall = time.perf_counter()
+    res = R.solve(params, progress=None if progress is None
+                  else (lambda t, n: progress(t0 + t, n)))
+    wall = time.perf_counter() - wall
+    rows = res.event_rows
+    kinds = np.array([KINDS[(w, k)] for w, k in zip(res.event_where, res.event_kind)],
+                     dtype=object)
+    top = res.event_where == "top"
+    t = rows[:, R.V_T] + t0
+    w_ev = rows[:, R.V_W]
+    # the stem's top after each event: a top row's own w, a foot row's the top's last known
+    top_w = _carry(top, w_ev)
+    top_v = _carry(top, rows[:, R.V_VEL], params.rod_velocity)
+    mass_v = _carry(top, rows[:, R.V_MASS_V], params.top.velocity)
+    mass_x = _carry(top, rows[:, R.V_MASS_X], -params.top.gap)
+    m = cfg.free_mass.mass
+    a, w = float(horn.amplitude_m), 2 * math.pi * float(horn.frequency_hz)
+    phase0 = params.top.horn_phase
+    udot = -a * w * np.sin(w * rows[:, R.V_T] + phase0)
+    horn_ev = kinds == "horn"
+    ydot_after = -mass_v
+    # the block's velocity before a horn impact: in free flight since the top's event before
+    # it (a horn impact or the block leaving the stem), or since the start
+    last = np.maximum.accumulate(np.where(top, np.arange(len(t)), -1)) if len(t) else top
+    before = np.concatenate([[-1], last[:-1]]).astype(int) if len(t) else np.zeros(0, int)
+    v_prev = np.where(before >= 0, mass_v[np.maximum(before, 0)], params.top.velocity)
+    t_prev = np.where(before >= 0, rows[np.maximum(before, 0), R.V_T], 0.0)
+    ydot_before = np.where(horn_ev, -(v_prev + params.top.gravity * (rows[:, R.V_T] - t_prev)),
+                           ydot_after)
+    impulse = np.where(horn_ev, m * (ydot_after - ydot_before), 0.0)
+    de = np.where(horn_ev, 0.5 * m * (ydot_after ** 2 - ydot_before ** 2), 0.0)
+    surface = _carry(~top, rows[:, R.V_SURFACE])
+    peak = np.where(kinds == "rock_release", rows[:, R.V_PEAK], 0.0)
+
+    smp = res.samples
+    ts = smp.get("t", np.zeros(0))
+    nothing = np.zeros(len(ts))
+
+    span = float(res.t_win[-1]) if len(res.t_win) else 0.0
+    led = res.ledger
+    e0 = float(led["total_energy"][0]) if len(res.t_win) else 0.0
+    drift = float(np.max(np.abs(led["total_energy"] - e0))) if len(res.t_win) else 0.0
+    horn_work = float(led["horn_work"][-1]) if len(res.t_win) else 0.0
+    # relative to the energy the run moved: the horn's work, or what there was at the start
+    scale = max(horn_work, abs(e0), 0.5 * m * s.initial.ydot0 ** 2, 1e-300)
+    figures = {
+        "horn_amplitude_m": a, "horn_frequency_hz": float(horn.frequency_hz),
+        "simulated_time_s": span,
+        "rock_advance_m": float(res.counters["advance"]),
+        "vibration_power_w": horn_work / span if span > 0 else None,
+        "horn_loss_power_w": float(led["horn_loss"][-1]) / span if span > 0 else None,
+        "rock_dissipation_power_w": float(led["dissipation"][-1]) / span if span > 0 else None,
+        "radiated_power_w": float(led["radiated"][-1]) / span if span > 0 else None,
+        "mean_rock_force_n": res.counters["foot_impulse"] / span if span > 0 else None,
+        "top_force_n": force,
+        "energy_balance_error": drift / scale,
+        "stem_impedance_n_s_m": params.rod.impedance,
+        "stem_transit_time_s": params.rod.transit_time,
+        "foot_damping_n_s_m": damping,
+        "pieces": int(res.counters["pieces"]),
+        "merged_breakpoints": int(res.counters["merged"]),
+        "wall_s": wall,
+    }
+    status = STATUS[res.status]
+    return ElasticImpactResult(
+        status=status, message=result_mod.message("impact", status, res.message
+                                                  if res.status else None),
+        t=t, kind=kinds, x=x0 - top_w, xdot=-top_v, y=x0 - mass_x, ydot=ydot_after,
+        impulse=impulse, energy_change=de, stem_energy_change=np.zeros(len(t)),
+        rock_peak_force=peak, udot=udot, horn_impulse=impulse,
+        rock_surface=x0 - surface,
+        t_samples=ts + t0, x_samples=x0 - smp.get("top_w", nothing),
+        y_samples=x0 - smp.get("mass_X", nothing), u_samples=a * np.cos(w * ts + phase0),
+        rock_force_samples=smp.get("foot_N", nothing), top_force_samples=smp.get("top_N", nothing),
+        figures=figures, rod=res)
+
+
+def _carry(mask: np.ndarray, values: np.ndarray, start: float = 0.0) -> np.ndarray:
+    """``values`` where ``mask``, else the last masked value before (``start`` before any)."""
+    idx = np.where(mask, np.arange(len(mask)), -1)
+    idx = np.maximum.accumulate(idx) if len(idx) else idx
+    return np.where(idx >= 0, values[np.maximum(idx, 0)], start)
