@@ -12,8 +12,12 @@ Prints, all measured in the same run:
 * the block bouncing between a still horn and the stem (``rod.Top`` with gravity 2e3 m/s^2,
   a contact spring of 1e8 N/m, the horn 10 um above; the stem on a spring) over 150, 300 and
   600 transits, compiled: events, pieces per transit and CPU time per transit, as ratios to
-  the long run's per transit. Every event's breakpoint stays in flight, so the cost per
-  transit grows with the events so far (docs/model.md 5.7, wiring steps 4 and 5).
+  the long run's per transit. Every event's breakpoint stays in flight while the ends reflect
+  it whole, so the cost per transit grows with the events so far (docs/model.md 5.7, wiring
+  steps 4 and 5);
+* the same block on the stem pressed by 6 N on the rock that radiates (M68) over 1000
+  transits, with breakpoints merged once their jumps have decayed (``merge = 64``, the
+  default) and kept (``merge = 0``): pieces and CPU time.
 
 Times are CPU times of this process (``time.process_time``, best of ``--repeat``).
 
@@ -47,6 +51,14 @@ def _chain(transits: int, kernel: str):
     foot = R.Foot(kind="spring", stiffness=K2)
     return R.solve(R.RodParams(STEM, top, foot, duration=transits * STEM.transit_time,
                                max_pieces=10 ** 8, kernel=kernel))
+
+
+def _radiating(transits: int, kernel: str, merge: float):
+    top = R.Top(kind="mass", mass=0.005, velocity=0.5, gap=5e-6, gravity=2e3, horn_gap=10e-6,
+                restitution=1.0, contact_stiffness=1e8, force=6.0)
+    foot = R.Foot(kind="rock", k1=3.5e8, k2=3.5e8, threshold=0.0, removal=False, damping=315.0)
+    return R.solve(R.RodParams(STEM, top, foot, duration=transits * STEM.transit_time,
+                               max_pieces=10 ** 8, kernel=kernel, merge=merge))
 
 
 def _best(fn, repeat: int):
@@ -100,6 +112,18 @@ def main(argv=None):
         print(f"  {transits:4d} transits: {len(c.event_t):4d} events, "
               f"{c.counters['pieces'] / transits:7.1f} pieces per transit, "
               f"{t_c / transits / base:6.1f}x the long run's time per transit")
+
+    # merging (docs/model.md 5.7, "Merging"): with the foot radiating into the rock the
+    # breakpoints' jumps decay and are integrated across; without merging they stay
+    print(f"block between a still horn and the stem pressed by 6 N on the radiating rock "
+          f"(kernel={kern}), 1000 transits, merged (merge = 64) against kept (merge = 0):")
+    runs = {}
+    for merge in (64.0, 0.0):
+        runs[merge] = _best(lambda m=merge: _radiating(1000, kern, m), 1)
+    (a, t_a), (b, t_b) = runs[64.0], runs[0.0]
+    print(f"  merged: {a.counters['pieces']:7d} pieces, {a.counters['merged']} breakpoints "
+          f"merged; kept: {b.counters['pieces']:7d} pieces; pieces {b.counters['pieces'] / a.counters['pieces']:.1f}x "
+          f"fewer, CPU time {t_b / t_a:.1f}x less; events {len(a.event_t)} / {len(b.event_t)}")
 
 
 if __name__ == "__main__":

@@ -71,7 +71,8 @@ def check_supported(cfg) -> None:
 
 def rod_params(cfg, horn):
     """The chain of a validated config as a :class:`ultradrill_cli.rod.RodParams`, and the
-    rock law and stem weight it used: ``(params, law, top_force_n, foot_damping_n_s_m)``."""
+    rock law, the force on the top, the foot's dashpot and how far the load sinks the stem
+    into the rock at the start: ``(params, law, top_force_n, foot_damping_n_s_m, sink_m)``."""
     from .contact import radiation_damping, stem_rod
     from .rock import blow_law
     from .rod import Foot, RodParams, Top
@@ -85,12 +86,19 @@ def rod_params(cfg, horn):
     # the spring's force and the stem's weight, on the stem's top (the weight is a body force:
     # applied at the top, its static stress in the stem is left out, 0.2 N on 100 mm of steel)
     force = cfg.stem.spring_force + rod.mass * g
+    preload = force if 0.0 < force < law.threshold else 0.0
+    # the stem starts at rest on the rock, sunk into it by its load (the rigid stem's
+    # equilibrium: the rock's surface stays where the top is x0 with the rock unloaded)
+    sink = preload / law.k2
+    top0 = ini.x0 - sink
+    # the block on the stem as the rigid solver puts it (at x0: so its flight to the horn is
+    # the rigid solver's), a hair above the sunk top
     y0 = ini.y0 if ini.y0 is not None else ini.x0
     damping = (radiation_damping(cfg.stem.diameter / 2, cfg.rock.youngs_modulus,
                                  cfg.rock.poisson_ratio, cfg.rock.density)
                if s.foot_radiation else 0.0)
     f = float(horn.frequency_hz)
-    top = Top(kind="mass", mass=cfg.free_mass.mass, velocity=-ini.ydot0, gap=y0 - ini.x0,
+    top = Top(kind="mass", mass=cfg.free_mass.mass, velocity=-ini.ydot0, gap=max(y0 - top0, 0.0),
               gravity=g, horn_gap=-y0, restitution=cfg.free_mass.alpha1,
               horn_amplitude=float(horn.amplitude_m), horn_frequency=f,
               horn_phase=math.fmod(2 * math.pi * f * ini.t0, 2 * math.pi), force=force,
@@ -99,7 +107,6 @@ def rod_params(cfg, horn):
                                  else math.inf))
     foot = Foot(kind="rock", k1=law.k1, k2=law.k2, threshold=law.threshold, removal=True,
                 damping=damping)
-    preload = force if 0.0 < force < law.threshold else 0.0
     if preload == 0.0 and force > 0.0:
         raise ConfigError([("stem.spring_force", repr(cfg.stem.spring_force),
                             f"with the stem's weight below the rock's threshold "
@@ -111,7 +118,7 @@ def rod_params(cfg, horn):
                        duration=s.duration, max_events=s.max_events, max_wall_s=s.max_wall_s,
                        max_pieces=10 ** 15, keep_pieces=0.0, sample_dt=dt,
                        sample_until=min(s.duration, s.sample_window))
-    return params, law, force, damping
+    return params, law, force, damping, sink
 
 
 @dataclass
@@ -218,9 +225,10 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
     from . import result as result_mod
     from . import rod as R
 
-    params, law, force, damping = rod_params(cfg, horn)
+    params, law, force, damping, sink = rod_params(cfg, horn)
     s = cfg.simulation.impact
-    t0, x0 = s.initial.t0, s.initial.x0
+    t0, x_surface = s.initial.t0, s.initial.x0
+    x0 = x_surface - sink       # the stem's top at the start
     wall = time.perf_counter()
     res = R.solve(params, progress=None if progress is None
                   else (lambda t, n: progress(t0 + t, n)))
@@ -291,7 +299,7 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
         t=t, kind=kinds, x=x0 - top_w, xdot=-top_v, y=x0 - mass_x, ydot=ydot_after,
         impulse=impulse, energy_change=de, stem_energy_change=np.zeros(len(t)),
         rock_peak_force=peak, udot=udot, horn_impulse=impulse,
-        rock_surface=x0 - surface,
+        rock_surface=x_surface - surface,
         t_samples=ts + t0, x_samples=x0 - smp.get("top_w", nothing),
         y_samples=x0 - smp.get("mass_X", nothing), u_samples=a * np.cos(w * ts + phase0),
         rock_force_samples=smp.get("foot_N", nothing), top_force_samples=smp.get("top_N", nothing),

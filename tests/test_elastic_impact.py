@@ -1,0 +1,126 @@
+"""``udrill impact`` with ``stem.model: elastic`` (docs/model.md 5.7.3): the free mass on the
+rod solver. Against the rigid solver, an independent code, where the two chains are the same
+(the block's flight to the horn and back), the energy ledger over a run, the refusals of what
+the elastic chain does not model, and the result file."""
+
+from __future__ import annotations
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from ultradrill_cli import drilling, elastic_impact
+from ultradrill_cli.cli import app
+from ultradrill_cli.config import ConfigError, load_config
+
+FIXED = ["simulation.impact.body_free=false"]
+runner = CliRunner()
+
+
+def solve(*sets):
+    return drilling.solve_impact(load_config(None, [*FIXED, *sets])[0])
+
+
+def test_until_the_block_lands_the_chain_is_the_rigid_solvers():
+    """Launched from the resting stem, the block flies to the vibrating horn and back: the
+    rigid solver (certified roots of the closed forms) and the rod's top (its own flight and
+    the horn's face, eq. 11) give the same horn impact, to rounding; the landing differs only
+    by where each stem's top is then (the rigid stem swings on the rock under its weight, the
+    elastic one starts at its equilibrium), at the landing speed."""
+    rig = solve("simulation.impact.duration=2.4 ms")
+    el = solve("simulation.impact.duration=2.4 ms", "stem.model=elastic")
+    assert list(rig.kind[:2]) == ["horn", "stem"]
+    assert list(el.kind[:2]) == ["horn", "stem"]
+    assert el.t[0] == pytest.approx(rig.t[0], rel=1e-14)
+    assert el.ydot[0] == pytest.approx(rig.ydot[0], rel=1e-12)
+    dx = el.x[1] - rig.x[1]                        # m, the elastic top higher
+    assert 0 < dx < 2e-9
+    v_land = abs(el.ydot[1])                       # in direct contact the block's speed goes on
+    assert el.t[1] - rig.t[1] == pytest.approx(-dx / v_land, rel=1e-3)
+
+
+def test_the_ledger_closes_over_a_run_with_blows_and_radiation():
+    """Tens of horn impacts, landings and blows on granite in 10 ms: the horn's work = the
+    restitution losses + the rock's dissipation + what the foot radiated + what the block,
+    the stem and the rock hold, at every transit of the waves; the foot's radiation and the
+    blows are there."""
+    res = solve("simulation.impact.duration=10 ms", "stem.model=elastic")
+    s = res.summary()
+    assert s["status"] == 0 and s["stem_model"] == "elastic"
+    assert s["horn_impacts"] >= 5 and s["blows"] >= 5 and s["stem_impacts"] >= 5
+    assert s["radiated_power_w"] > 0 and s["vibration_power_w"] > 0
+    assert s["energy_balance_error"] <= 1e-11
+    led = res.rod.ledger
+    e = led["total_energy"]
+    assert np.max(np.abs(e - e[0])) <= 1e-11 * led["horn_work"][-1]
+    # the foot's own balance: the work the waves did on it is its spring's energy, the rock's
+    # dissipation and the radiated energy
+    foot = led["foot_elastic_energy"] + led["dissipation"] + led["radiated"]
+    np.testing.assert_allclose(led["foot_work"], foot, rtol=0, atol=1e-11 * led["horn_work"][-1])
+
+
+def test_stem_impacts_count_landings_after_a_flight_of_a_round_trip():
+    """The block landing again on the ringing top within 2 L/c of leaving it is the same
+    blow's contact, not a new stem impact."""
+    tau = 2e-5
+    res = elastic_impact.ElasticImpactResult(
+        status=0, message="", t=np.array([0.0, 1e-3, 1.03e-3, 1.05e-3, 1.2e-3, 2e-3]),
+        kind=np.array(["release", "stem", "release", "stem", "release", "stem"], dtype=object),
+        **{k: np.zeros(6) for k in ("x", "xdot", "y", "ydot", "impulse", "energy_change",
+                                    "stem_energy_change", "rock_peak_force", "udot",
+                                    "horn_impulse", "rock_surface")},
+        **{k: np.zeros(0) for k in ("t_samples", "x_samples", "y_samples", "u_samples",
+                                    "rock_force_samples", "top_force_samples")},
+        figures={"stem_transit_time_s": tau})
+    assert list(res.stem_impacts) == [False, True, False, False, False, True]
+
+
+@pytest.mark.parametrize("sets, field", [
+    ([], "simulation.impact.body_free"),
+    (["simulation.impact.body_free=false", "simulation.impact.horn=oscillator"],
+     "simulation.impact.horn"),
+    (["simulation.impact.body_free=false", "simulation.impact.mode=paper"],
+     "simulation.impact.mode"),
+    (["simulation.impact.body_free=false", "simulation.impact.mass_ratio=5"],
+     "simulation.impact.mass_ratio"),
+])
+def test_what_the_elastic_chain_does_not_model_is_refused(sets, field, tmp_path):
+    out = tmp_path / "r.h5"
+    r = runner.invoke(app, ["impact", "--out", str(out), "--set", "stem.model=elastic",
+                            *[a for s in sets for a in ("--set", s)]])
+    assert r.exit_code == 2, r.output
+    assert field in r.output and "Traceback" not in r.output
+    assert not out.exists()
+    with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+        elastic_impact.check_supported(load_config(None, ["stem.model=elastic", *sets])[0])
+
+
+def test_the_stem_carrying_the_block_to_the_horn_stops_the_run():
+    """The stem's top 10 um below the horn's rest position, the block on it: the horn's face
+    (22 um) comes down onto the block on the stem, the pinch, which the elastic chain does not
+    model: the run stops there with the pinch's status."""
+    res = solve("stem.model=elastic", "simulation.impact.duration=1 ms",
+                "simulation.impact.initial.x0=-10 um", "simulation.impact.initial.ydot0=0")
+    assert res.status == 3 and "pinched" in res.message
+    assert res.kind[-1] == "pinch"
+    # the horn's face is at the block then
+    t = res.t[-1]
+    u = 22e-6 * math.cos(2 * math.pi * res.figures["horn_frequency_hz"] * t)
+    assert res.y[-1] == pytest.approx(u, abs=1e-12)
+
+
+def test_the_result_file_has_the_forces_with_units(tmp_path):
+    out = tmp_path / "el.h5"
+    r = runner.invoke(app, ["impact", "--out", str(out), "--duration", "3 ms", "--set",
+                            "stem.model=elastic", "--set", "simulation.impact.body_free=false"])
+    assert r.exit_code == 0, r.output
+    with h5py.File(out) as f:
+        g = f["impact"]
+        assert g["rock_force"].attrs["units"] == "N" and g["top_force"].attrs["units"] == "N"
+        assert g["rock_force"].shape == g["time"].shape
+        assert np.max(g["rock_force"][()]) > 100.0             # a blow in the window
+        kinds = set(f["impact/events/kind"][()].astype(str))
+        assert {"horn", "stem", "rock_release"} <= kinds
