@@ -5,7 +5,9 @@ Prints, measured in the same run (CPU times of this process, best of ``--repeat`
 prototype's free mass on granite with the body fixed (the elastic chain's case,
 docs/model.md 5.7.3), rigid (``stem.model: rigid``, the event solver) and elastic
 (``stem.model: elastic``, the rod solver with the foot radiating), over 5, 10 and 20 ms of
-simulated time: events, the rod's pieces, CPU time and the ratio elastic / rigid.  The
+simulated time: events, the rod's pieces, CPU time and the ratio elastic / rigid; and the
+elastic chain with the free flights stepped window by window instead of jumped
+(``RodParams.jump = False``).  The
 issue's target (the elastic stem within 5x the rigid one for a 16 s drill evaluation) is
 measured here on the same chain; the drill itself does not run the elastic stem yet.
 
@@ -24,6 +26,17 @@ def _run(model: str, ms: float):
     cfg = load_config(None, [*BASE, f"stem.model={model}",
                              f"simulation.impact.duration={ms} ms"])[0]
     return drilling.solve_impact(cfg)
+
+
+def _stepped(ms: float):
+    """The elastic chain with every window stepped (no jump)."""
+    import dataclasses
+
+    from ultradrill_cli import elastic_impact, rod
+
+    cfg = load_config(None, [*BASE, "stem.model=elastic", f"simulation.impact.duration={ms} ms"])[0]
+    p, *_ = elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))
+    return rod.solve(dataclasses.replace(p, jump=False))
 
 
 def _best(fn, repeat: int):
@@ -47,11 +60,13 @@ def main(argv=None):
     for ms in (5.0, 10.0, 20.0):
         rig, t_r = _best(lambda ms=ms: _run("rigid", ms), args.repeat)
         el, t_e = _best(lambda ms=ms: _run("elastic", ms), max(1, args.repeat // 3))
+        st, t_s = _best(lambda ms=ms: _stepped(ms), 1)
         s = el.summary()
         print(f"  {ms:4.0f} ms: rigid {len(rig.t):4d} events {1e3 * t_r:8.2f} ms | elastic "
               f"{s['events']:4d} events {s['pieces']:7d} pieces {1e3 * t_e:9.1f} ms "
               f"({1e3 * t_e / ms:6.1f} ms CPU per simulated ms) | "
-              f"elastic / rigid {t_e / t_r:8.0f}x")
+              f"elastic / rigid {t_e / t_r:8.0f}x | stepped, no jump: {len(st.event_t):4d} "
+              f"events {st.counters['pieces']:7d} pieces, {t_s / t_e:4.1f}x the jumped run")
 
 
 if __name__ == "__main__":

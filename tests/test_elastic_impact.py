@@ -124,3 +124,29 @@ def test_the_result_file_has_the_forces_with_units(tmp_path):
         assert np.max(g["rock_force"][()]) > 100.0             # a blow in the window
         kinds = set(f["impact/events/kind"][()].astype(str))
         assert {"horn", "stem", "rock_release"} <= kinds
+
+
+def test_jumping_the_free_flights_changes_nothing_but_the_cost():
+    """The stem off the rock and the block in flight (most of a run): the windows in which no
+    event can happen are jumped in closed form (docs/model.md 5.7.3). Against the same chain
+    stepped window by window: the same events (the first 11, to the first landing after a
+    jump and its contacts, to 2e-11 of a transit, measured 6e-12, the stepped run's own
+    rounding of the stem's displacement, 1e-13 of it; 30 to 1e-8, measured 2e-9: the chaotic
+    chain amplifies rounding), the ledger closed as tightly, and far fewer windows stepped."""
+    import dataclasses
+
+    from ultradrill_cli import rod
+
+    cfg = load_config(None, [*FIXED, "stem.model=elastic", "simulation.impact.duration=6 ms"])[0]
+    p, *_ = elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))
+    p = dataclasses.replace(p, sample_dt=0.0)
+    a, b = rod.solve(p), rod.solve(dataclasses.replace(p, jump=False))
+    assert a.counters["jumped"] > 0.3 * a.counters["windows"] and b.counters["jumped"] == 0
+    n = 30
+    assert len(a.event_t) > n and list(a.event_kind[:n]) == list(b.event_kind[:n])
+    tau = p.rod.transit_time
+    np.testing.assert_allclose(a.event_t[:11], b.event_t[:11], rtol=0, atol=2e-11 * tau)
+    np.testing.assert_allclose(a.event_t[:n], b.event_t[:n], rtol=0, atol=1e-8 * tau)
+    for r in (a, b):
+        e = r.ledger["total_energy"]
+        assert np.max(np.abs(e - e[0])) <= 1e-11 * r.ledger["horn_work"][-1]

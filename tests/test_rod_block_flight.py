@@ -189,3 +189,55 @@ def test_a_preload_the_top_does_not_hold_is_refused():
                          (R.Top(kind="free", force=5e3), 5e3, foot)):
         with pytest.raises(ValueError, match="preload"):
             R.solve(R.RodParams(STEEL, top, f, duration=TAU, preload=load))
+
+
+def _jump_pair(top, foot, transits):
+    p = R.RodParams(STEEL, top, foot, duration=transits * TAU, keep_pieces=0.0)
+    a, b = R.solve(p), R.solve(R.RodParams(**{**p.__dict__, "jump": False}))
+    assert a.status == 0 and b.status == 0
+    return a, b
+
+
+def test_the_free_flight_jump_is_the_stepped_solution():
+    """The block leaves the top after its Saint-Venant pulse; the stem, free at its foot and
+    pushed by 0.5 N, rings and flies away from it: free at both ends, every later window is
+    the last one's waves reflected (docs/model.md 5.7.3, "the jump"). Jumped in closed form,
+    the rod's energy, momentum and the block's energy at the end are the stepped solver's to
+    1e-11, and the total is the block's initial energy to 1e-14 (the stepped run's rounding
+    over 300 windows is 4e-12)."""
+    top = R.Top(kind="mass", mass=M, velocity=1.0, gravity=9.8, force=0.5)
+    a, b = _jump_pair(top, R.Foot(kind="free"), 300)
+    assert a.counters["jumped"] >= 290 and b.counters["jumped"] == 0
+    assert a.counters["windows"] == b.counters["windows"]
+    for key in ("rod_energy", "rod_momentum", "mass_energy"):
+        assert a.ledger[key][-1] == pytest.approx(b.ledger[key][-1], rel=1e-11)
+    assert a.ledger["total_energy"][-1] == pytest.approx(0.5 * M * 1.0 ** 2, rel=1e-14)
+
+
+def test_the_jump_stops_before_the_block_lands_again():
+    """Thrown up off the ringing stem, the block falls back under g and lands on it again,
+    hundreds of times in 400 transits: each jump ends before the next landing, which the
+    stepped solver then finds where the stepped run finds it. The two runs agree event by
+    event over the first 20 events to 2e-11 of a transit (measured: 2e-14 at the tenth, 4e-12
+    at the twentieth: the bouncing block amplifies rounding, 1e-9 at the fortieth), and the
+    energy holds to 1e-10."""
+    top = R.Top(kind="mass", mass=M, velocity=-0.3, gap=1e-6, gravity=2e3, force=0.5)
+    a, b = _jump_pair(top, R.Foot(kind="free"), 400)
+    assert a.counters["jumped"] > 50 and len(a.event_t) > 100
+    assert list(a.event_kind[:20]) == list(b.event_kind[:20])
+    np.testing.assert_allclose(a.event_t[:10], b.event_t[:10], rtol=0, atol=1e-13 * TAU)
+    np.testing.assert_allclose(a.event_t[:20], b.event_t[:20], rtol=0, atol=2e-11 * TAU)
+    e = a.ledger["total_energy"]
+    assert np.max(np.abs(e - e[0])) <= 1e-10 * abs(e[0])
+
+
+def test_a_block_accumulating_impacts_on_the_ringing_top_stops_as_chatter():
+    """Under a strong pull (5e4 m/s^2) the block lands again and again on the free stem's
+    ringing top ever faster (Zeno), which nothing sums in the rod's top: the run stops with
+    the chatter status once an end has 4096 events in one transit (it ran until the machine's
+    memory was gone before)."""
+    top = R.Top(kind="mass", mass=M, velocity=-0.3, gap=1e-6, gravity=5e4, force=0.5)
+    res = R.solve(R.RodParams(STEEL, top, R.Foot(kind="free"), duration=400 * TAU,
+                              keep_pieces=0.0))
+    assert res.status == 2 and "Zeno" in res.message
+    assert len(res.event_t) >= R.MAX_WINDOW_EVENTS

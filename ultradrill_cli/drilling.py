@@ -546,6 +546,12 @@ def data_key(cfgs: list[DrillConfig]) -> str:
         imp = dict(raw["simulation"]["impact"])
         if imp.get("horn") == "prescribed":
             del imp["horn"]          # the default: the digests of before the oscillator horn
+        # the elastic stem's settings, at their defaults (the rigid stem: the drill's) leave
+        # the digests of before them
+        if parts[-1]["stem"].get("model") == "rigid":
+            del parts[-1]["stem"]["model"]
+        if imp.get("foot_radiation") is True and imp.get("contact_stiffness") is None:
+            del imp["foot_radiation"], imp["contact_stiffness"]
         parts[-1]["sim"] = {"drill": {k: raw["simulation"]["drill"][k]
                                       for k in ("horn", "duration", "warmup")},
                             "impact": imp}

@@ -68,11 +68,16 @@ from .rock import envelope_force, episode_dissipation, permanent_penetration
 MESSAGES = {
     0: "reached the end of the run",
     1: "stopped after max_pieces pieces",
-    2: "events chatter: more than 8 events at one instant",
+    2: "events chatter: more than 8 events at one instant, or 4096 in one transit (the block "
+       "accumulating impacts on the ringing top: Zeno)",
     3: "stopped after max_events events",
     4: "stopped after max_wall_s of wall time",
     5: "the block is pinched between the stem's top and the horn (not modelled: the run stops)",
 }
+
+MAX_WINDOW_EVENTS = 4096
+"""Events of one end in one window (a transit time) beyond which the run stops as chattering:
+the block's impacts on a ringing top accumulating (Zeno), which nothing here sums."""
 
 RATE_TIMES_PIECE = 8.0
 """Largest ``|lambda| h`` of a piece: the interpolant of ``exp(lambda s)`` on it then has
@@ -868,7 +873,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                        a, hv, out, quant, evg, evk)
             if fired >= 0 and fired_at == 0.0:
                 same_instant += 1
-                if same_instant > 8:
+                if same_instant > 8 or n_ev >= MAX_WINDOW_EVENTS:
                     return ADV_CHATTER, sent, n_sent, quants, n_q, events, n_ev
                 events = _room(events, n_ev)
                 events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
@@ -925,6 +930,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 t, stop, hard = br[wk], b1, True      # at the kept breakpoint
                 wk += 1
             if fired >= 0:
+                if n_ev >= MAX_WINDOW_EVENTS:
+                    return ADV_CHATTER, sent, n_sent, quants, n_q, events, n_ev
                 events = _room(events, n_ev)
                 events[n_ev, V_T], events[n_ev, V_WHERE] = t, where
                 events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
@@ -1087,7 +1094,10 @@ class RodParams:
     at most ``merge`` times ``resolve`` is integrated across as a soft join when the piece
     over it is resolved (0: every breakpoint stays; docs/model.md 5.7, "Merging"), dense
     sampling (``sample_dt`` s, 0: none; taken window by window up to ``sample_until`` s, so a
-    long run need not keep its pieces) and the
+    long run need not keep its pieces), ``jump``: while both ends are free (the mass in
+    flight) the windows in which no event can happen are jumped over in closed form
+    (:func:`_free_flight_jump`; only past ``keep_pieces`` and ``sample_until``: a jumped
+    window has no pieces) and the
     ``kernel``: ``"numba"`` compiled (needs numba), ``"python"`` the very same functions
     uncompiled, ``"auto"`` compiled when numba can be imported."""
 
@@ -1108,6 +1118,7 @@ class RodParams:
     max_wall_s: float = math.inf
     keep_pieces: float = math.inf
     sample_until: float = math.inf
+    jump: bool = True
 
 
 @dataclass
@@ -1289,6 +1300,146 @@ def _preload(p: RodParams, foot_st: np.ndarray) -> None:
     foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_K2
 
 
+def _row_integrals(rows: np.ndarray) -> np.ndarray:
+    """``int f dt`` over each piece row (``int T_k = 2 / (1 - k^2)`` for even k)."""
+    n = rows.shape[1] - P_C
+    k = np.arange(0, n, 2, dtype=float)
+    half = 0.5 * (rows[:, P_T1] - rows[:, P_T0])
+    return half * (rows[:, P_C:P_C + n:2] @ (2.0 / (1.0 - k ** 2)))
+
+
+def _periodic_part(first: np.ndarray, second: np.ndarray, a1: float, b1: float, a2: float,
+                   b2: float, tau: float, accel: float, samples: int = 48):
+    """A free end's velocity over the next round trip is ``a1 + b1 r(s)`` on the first
+    window (``r`` the rows ``first`` on ``[0, tau)``) and ``a2 + b2 r(s)`` on the second (rows
+    ``second``), plus ``2 F / Z`` more each round trip: its displacement is
+    ``w0 + vbar T + accel T^2 / 2 + R(T mod 2 tau)`` with ``R`` periodic, ``R(0) = 0``.
+    Returns ``(vbar, R(tau), R_min, R_max)``, the bounds from ``samples`` points per piece
+    (widened by 1e-3 of their spread)."""
+    anti_of, at = _antiderivative(first.shape[1] - P_C, samples)
+
+    def window(rows, a, b, t_start):
+        # the displacement from the window's start at the sample points of every piece
+        h = rows[:, P_T1] - rows[:, P_T0]
+        vals = (rows[:, P_C:] @ anti_of.T) @ at.T * (0.5 * h)[:, None]    # int from the start
+        ends = vals[:, -1]
+        before = np.concatenate([[0.0], np.cumsum(ends)[:-1]])
+        tt = (t_start + (rows[:, P_T0] - rows[0, P_T0])[:, None]
+              + 0.5 * h[:, None] * (np.linspace(-1.0, 1.0, samples) + 1.0)[None, :])
+        disp = a * (tt - t_start) + b * (before[:, None] + vals)
+        return tt.ravel(), disp.ravel(), a * tau + b * float(ends.sum())
+
+    t1, c1, end1 = window(first, a1, b1, 0.0)
+    t2, c2, end2 = window(second, a2, b2, tau)
+    vbar = (end1 + end2) / (2 * tau) - accel * tau
+    tt = np.concatenate([[0.0], t1, t2])
+    cs = np.concatenate([[0.0], c1, end1 + c2])
+    r = cs - vbar * tt - 0.5 * accel * tt ** 2
+    spread = float(r.max() - r.min())
+    margin = 1e-3 * spread + 1e-12 * (abs(vbar) * tau + abs(accel) * tau * tau) + 1e-300
+    return vbar, end1 - vbar * tau - 0.5 * accel * tau ** 2, float(r.min()) - margin, \
+        float(r.max()) + margin
+
+
+@lru_cache(maxsize=4)
+def _antiderivative(n: int, samples: int):
+    """(J, T): ``J`` maps ``n`` Chebyshev coefficients to those of the antiderivative that is 0
+    at -1 (``n + 1``), ``T`` evaluates ``n + 1`` coefficients at ``samples`` points of [-1, 1]."""
+    eye = np.eye(n)
+    anti = np.stack([cheb.chebint(eye[i], lbnd=-1.0) for i in range(n)], axis=1)
+    return anti, cheb.chebvander(np.linspace(-1.0, 1.0, samples), n)
+
+
+def _first_fall(a: float, b: float, c: float) -> float:
+    """The first ``T > 0`` where ``a T^2 + b T + c`` reaches 0 (0 if it is not above 0 at
+    0); inf if never."""
+    if not c > 0.0:
+        return 0.0
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return math.inf
+    # the roots without cancellation: q = -(b + sign(b) sqrt(disc)) / 2, roots q / a and c / q
+    qq = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+    roots = [c / qq] if qq != 0.0 else []
+    if a != 0.0:
+        roots.append(qq / a)
+    pos = [x for x in roots if x > 0.0]
+    return min(pos) if pos else math.inf
+
+
+def _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st, sent_down,
+                      sent_up, nodes):
+    """Windows jumped over while the top is free (the mass in flight) and the foot free.
+
+    Free at both ends (the top under its constant force F), the rod reflects what arrives:
+    with ``D``, ``U`` the waves sent down and up in the last window, window ``n`` after it
+    sends down ``j F + D`` and up ``-j F + U`` (``n = 2 j``) or ``(j + 1) F - U`` and
+    ``-j F - D`` (``n = 2 j + 1``).  Each end's displacement is a parabola (the rigid-body
+    motion, ``F / M``) plus a part of period ``2 tau`` (:func:`_periodic_part`); bounded by
+    that part's extremes, the landing gap, the foot's gap to the rock and the mass's gap to the
+    horn's lowest face are quadratics, whose first zeros (:func:`_first_fall`) no event can
+    precede.  The windows up to one before the earliest are jumped; returns ``(n, D_n, U_n)``
+    (the waves the n-th window sent) with the ends' states moved on in place, or None when
+    fewer than two windows can be jumped."""
+    f0 = top.force
+    accel = f0 / (z * tau)                               # F / M, M = rho A L = Z tau
+    d_rows, u_rows = sent_down, sent_up
+    # the top's velocity (f - g) / Z with f = F - g: (F - 2 g) / Z; the foot's 2 d / Z
+    vt, rt_tau, rt_min, rt_max = _periodic_part(u_rows, d_rows, f0 / z, -2.0 / z, f0 / z,
+                                                2.0 / z, tau, accel)
+    vf, rf_tau, rf_min, rf_max = _periodic_part(d_rows, u_rows, 0.0, 2.0 / z, 2.0 * f0 / z,
+                                                -2.0 / z, tau, accel)
+    g = ep_top[E_GRAV]
+    wt, wf = top_st[S_W], foot_st[S_W]
+    xm, vm = top_st[S_MASS_X], top_st[S_MASS_V]
+    bound = math.inf
+    # the landing: w_top - X >= 0 until then
+    bound = min(bound, _first_fall(0.5 * (accel - g), vt - vm, wt + rt_min - xm))
+    if math.isfinite(ep_top[E_HORN]):                    # the mass reaching the horn's face
+        bound = min(bound, _first_fall(0.5 * g, vm, xm - (ep_top[E_HORN] + ep_top[E_HAMP])))
+    if int(ep_foot[E_KIND]) == FOOT_ROCK:                # the foot reaching the rock
+        bound = min(bound, _first_fall(-0.5 * accel, -vf,
+                                       foot_st[S_SURFACE] + foot_st[S_DR] - (wf + rf_max)))
+    n = min(int(bound / tau) - 1 if math.isfinite(bound) else n_win, n_win - k - 1)
+    if n < 2:
+        return None
+    j, odd = divmod(n, 2)
+    big_t = n * tau
+    if odd:
+        down = _transformed(u_rows, (j + 1) * f0, -1.0, n * tau)
+        up = _transformed(d_rows, -j * f0, -1.0, n * tau)
+        down_prev_end, up_prev_end = j * f0 + _end_value(d_rows), -j * f0 + _end_value(u_rows)
+    else:
+        down = _transformed(d_rows, j * f0, 1.0, n * tau)
+        up = _transformed(u_rows, -j * f0, 1.0, n * tau)
+        down_prev_end = j * f0 - _end_value(u_rows)
+        up_prev_end = -(j - 1) * f0 - _end_value(d_rows)
+    top_st[S_W] = wt + vt * big_t + 0.5 * accel * big_t ** 2 + (rt_tau if odd else 0.0)
+    foot_st[S_W] = wf + vf * big_t + 0.5 * accel * big_t ** 2 + (rf_tau if odd else 0.0)
+    top_st[S_VEL] = (f0 - 2.0 * up_prev_end) / z
+    foot_st[S_VEL] = 2.0 * down_prev_end / z
+    top_st[S_MASS_X] = xm + vm * big_t + 0.5 * g * big_t ** 2
+    top_st[S_MASS_V] = vm + g * big_t
+    return n, down, up
+
+
+def _transformed(rows: np.ndarray, add: float, sign: float, shift: float) -> np.ndarray:
+    """Piece rows ``add + sign * f``, ``shift`` later."""
+    out = rows.copy()
+    out[:, P_C:] *= sign
+    out[:, P_C] += add
+    out[:, P_NC] = np.maximum(out[:, P_NC], 1.0)
+    out[:, P_T0] += shift
+    out[:, P_T1] += shift
+    return out
+
+
+def _end_value(rows: np.ndarray) -> float:
+    """The last row's value at its end."""
+    r = rows[-1]
+    return float(np.sum(r[P_C:P_C + int(r[P_NC])]))
+
+
 def _sample(samples: dict, t0: float, t1: float, dt: float, tq, fq, nodes: int, kernel: str,
             mass: bool) -> None:
     """Append the ends' quantities at the sample times ``k dt`` in ``[t0, t1)`` (one window's
@@ -1421,8 +1572,24 @@ def solve(p: RodParams, progress=None) -> RodResult:
     record(0.0)
     n_win = int(math.ceil(p.duration / tau - 1e-9))
     wall0 = time.perf_counter()
-    wall_note, n_events = wall0, 0
-    for k in range(n_win):
+    wall_note, n_events, jumped, stepped = wall0, 0, 0, 0
+    can_jump = (p.jump and top.kind == "mass" and len(hist) == 0
+                and foot.kind in ("free", "rock"))
+    k = -1
+    while k < n_win - 1:
+        k += 1
+        if (can_jump and top_st[S_PHASE] == PH_FREE and foot_st[S_PHASE] == PH_FREE
+                and k * tau >= p.keep_pieces
+                and (p.sample_dt == 0 or k * tau >= p.sample_until)):
+            jump = _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st,
+                                     sent_down, sent_up, nodes)
+            if jump is not None:
+                n_j, sent_down, sent_up = jump
+                k += n_j
+                jumped += n_j
+                record(k * tau)
+                if k >= n_win:
+                    break
         t0, t1 = k * tau, (k + 1) * tau
         g_in, f_in = _shifted(sent_up, tau), _shifted(sent_down, tau)
         st_top, st_foot = top_st.copy(), foot_st.copy()
@@ -1452,6 +1619,7 @@ def solve(p: RodParams, progress=None) -> RodResult:
         foot_work += (integrals(f_in, len(f_in), gauss_x, gauss_w)[1]
                       - integrals(sent_up, len(sent_up), gauss_x, gauss_w)[1]) / z
         record(t1)
+        stepped += 1
         n_pieces += len(sent_down) + len(sent_up)
         if n_pieces > p.max_pieces:
             status = 1
@@ -1481,8 +1649,8 @@ def solve(p: RodParams, progress=None) -> RodResult:
                     truncated=float(cx[C_TRUNCATED]), halvings=int(cx[C_HALVINGS]),
                     unresolved=int(cx[C_UNRESOLVED]), tail=float(cx[C_TAIL]),
                     merged=int(cx[C_MERGED]), kept=int(cx[C_KEPT]),
-                    advance=float(foot_st[S_ADVANCE]), windows=len(t_win) - 1,
-                    foot_impulse=foot_impulse)
+                    advance=float(foot_st[S_ADVANCE]), windows=stepped + jumped,
+                    foot_impulse=foot_impulse, jumped=jumped)
     return RodResult(
         status=status, message=MESSAGES[status], params=p,
         event_t=ev[:, V_T].copy(),
