@@ -121,9 +121,10 @@ def main(argv=None):
     for merge in (64.0, 0.0):
         runs[merge] = _best(lambda m=merge: _radiating(1000, kern, m), 1)
     (a, t_a), (b, t_b) = runs[64.0], runs[0.0]
+    fewer = b.counters["pieces"] / a.counters["pieces"]
     print(f"  merged: {a.counters['pieces']:7d} pieces, {a.counters['merged']} breakpoints "
-          f"merged; kept: {b.counters['pieces']:7d} pieces; pieces {b.counters['pieces'] / a.counters['pieces']:.1f}x "
-          f"fewer, CPU time {t_b / t_a:.1f}x less; events {len(a.event_t)} / {len(b.event_t)}")
+          f"merged; kept: {b.counters['pieces']:7d} pieces; pieces {fewer:.1f}x fewer, CPU "
+          f"time {t_b / t_a:.1f}x less; events {len(a.event_t)} / {len(b.event_t)}")
 
 
 if __name__ == "__main__":

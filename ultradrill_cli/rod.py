@@ -1090,8 +1090,9 @@ class RodParams:
     the duration (s), the Chebyshev ``nodes`` per piece, the coefficient floor ``tol`` and the
     resolution ``resolve`` (a piece is halved until its last two coefficients are below it;
     both relative to the run's force scale), ``keep_pieces`` (s: the ends' quantities are kept
-    for the windows that start before it; inf: all), ``max_events``, ``max_wall_s``, ``merge``: an arriving breakpoint whose jump is
-    at most ``merge`` times ``resolve`` is integrated across as a soft join when the piece
+    for the windows that start before it; inf: all), ``max_events``, ``max_wall_s``,
+    ``merge``: an arriving breakpoint whose jump is at most ``merge`` times ``resolve`` is
+    integrated across as a soft join when the piece
     over it is resolved (0: every breakpoint stays; docs/model.md 5.7, "Merging"), dense
     sampling (``sample_dt`` s, 0: none; taken window by window up to ``sample_until`` s, so a
     long run need not keep its pieces), ``jump``: while both ends are free (the mass in
