@@ -24,30 +24,37 @@ def solve(*sets):
     return drilling.solve_impact(load_config(None, [*FIXED, *sets])[0])
 
 
-def test_until_the_block_lands_the_chain_is_the_rigid_solvers():
+@pytest.mark.parametrize("body_free", ["false", "true"])
+def test_until_the_block_lands_the_chain_is_the_rigid_solvers(body_free):
     """Launched from the resting stem, the block flies to the vibrating horn and back: the
     rigid solver (certified roots of the closed forms) and the rod's top (its own flight and
-    the horn's face, eq. 11) give the same horn impact, to rounding; the landing differs only
-    by where each stem's top is then (the rigid stem swings on the rock under its weight, the
-    elastic one starts at its equilibrium), at the landing speed."""
-    rig = solve("simulation.impact.duration=2.4 ms")
-    el = solve("simulation.impact.duration=2.4 ms", "stem.model=elastic")
+    the horn's face, eq. 11 on a fixed body, eq. 14 on the free body pressed by the preload)
+    give the same horn impact, the block's and the tip's velocity after it, to rounding; the
+    landing differs only by where each stem's top is then (the rigid stem swings on the rock
+    under its weight, the elastic one starts at its equilibrium), at the landing speed."""
+    sets = [f"simulation.impact.body_free={body_free}", "simulation.impact.duration=2.4 ms"]
+    rig = drilling.solve_impact(load_config(None, sets)[0])
+    el = drilling.solve_impact(load_config(None, [*sets, "stem.model=elastic"])[0])
     assert list(rig.kind[:2]) == ["horn", "stem"]
     assert list(el.kind[:2]) == ["horn", "stem"]
     assert el.t[0] == pytest.approx(rig.t[0], rel=1e-14)
     assert el.ydot[0] == pytest.approx(rig.ydot[0], rel=1e-12)
+    assert el.udot[0] == pytest.approx(rig.udot[0], rel=1e-12)
     dx = el.x[1] - rig.x[1]                        # m, the elastic top higher
     assert 0 < dx < 2e-9
     v_land = abs(el.ydot[1])                       # in direct contact the block's speed goes on
     assert el.t[1] - rig.t[1] == pytest.approx(-dx / v_land, rel=1e-3)
 
 
-def test_the_ledger_closes_over_a_run_with_blows_and_radiation():
+@pytest.mark.parametrize("body_free", ["false", "true"])
+def test_the_ledger_closes_over_a_run_with_blows_and_radiation(body_free):
     """Tens of horn impacts, landings and blows on granite in 10 ms: the horn's work = the
     restitution losses + the rock's dissipation + what the foot radiated + what the block,
-    the stem and the rock hold, at every transit of the waves; the foot's radiation and the
-    blows are there."""
-    res = solve("simulation.impact.duration=10 ms", "stem.model=elastic")
+    the stem, the rock and the free body hold, at every transit of the waves; the foot's
+    radiation and the blows are there."""
+    res = drilling.solve_impact(load_config(None, [
+        f"simulation.impact.body_free={body_free}", "simulation.impact.duration=10 ms",
+        "stem.model=elastic"])[0])
     s = res.summary()
     assert s["status"] == 0 and s["stem_model"] == "elastic"
     assert s["horn_impacts"] >= 5 and s["blows"] >= 5 and s["stem_impacts"] >= 5
@@ -79,7 +86,6 @@ def test_stem_impacts_count_landings_after_a_flight_of_a_round_trip():
 
 
 @pytest.mark.parametrize("sets, field", [
-    ([], "simulation.impact.body_free"),
     (["simulation.impact.body_free=false", "simulation.impact.horn=oscillator"],
      "simulation.impact.horn"),
     (["simulation.impact.body_free=false", "simulation.impact.mode=paper"],
@@ -150,3 +156,29 @@ def test_jumping_the_free_flights_changes_nothing_but_the_cost():
     for r in (a, b):
         e = r.ledger["total_energy"]
         assert np.max(np.abs(e - e[0])) <= 1e-11 * r.ledger["horn_work"][-1]
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_an_interrupted_elastic_run_exits_130_and_leaves_no_file(sig, tmp_path):
+    """A signal while the compiled rod solver runs reaches the interpreter inside numba's call
+    back into it, which numba reports as a SystemError: udrill still stops as interrupted
+    (exit 130, no traceback, no file)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "r.h5"
+    cmd = [sys.executable, "-m", "ultradrill_cli", "impact", "--out", str(out), "--set",
+           "stem.model=elastic", "--set", "simulation.impact.body_free=false", "--duration",
+           "200 ms"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(6.0)
+    assert p.poll() is None, "the run ended before the signal"
+    p.send_signal(getattr(signal, sig))
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert not out.exists() and not any(f.name.startswith("r.") for f in tmp_path.iterdir()
+                                        if f != out)

@@ -476,9 +476,10 @@ class ImpactSettings(Strict):
     foot_radiation: bool = Field(True, description="stem.model elastic: the stem's foot "
                                  "radiates waves into the rock while it touches (Lysmer's "
                                  "dashpot, docs/model.md (M68))")
-    contact_stiffness: Annotated[Stiffness, Positive] | None = Field(
+    contact_stiffness: Annotated[Stiffness, Positive, Field(le=1e11)] | None = Field(
         None, description="stem.model elastic: a linear contact stiffness between block and "
-        "stem top (docs/model.md (M64)); null: direct contact (M63)")
+        "stem top (docs/model.md (M64)), at most 1e11 N/m (stiffer contacts cost pieces of "
+        "picoseconds; use direct contact); null: direct contact (M63)")
 
 
 LOADED_Q = 422.0

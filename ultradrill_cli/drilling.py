@@ -586,7 +586,19 @@ def analyze(cfg: DrillConfig, *, progress=None) -> DrillResult:
     DrillResult
         Status 0, 1 (a free-mass run stopped early) or 2 (too few blows); ``summary()`` gives
         ``rate_mm_min`` with ``rate_stderr_mm_min`` and, per rock, the chain's figures.
+
+    Raises
+    ------
+    ConfigError
+        ``stem.model: elastic``: the drill keeps the rigid stem (docs/model.md 5.7.3, "Cost").
     """
+    if cfg.stem.model != "rigid":
+        from .config import ConfigError
+
+        raise ConfigError([("stem.model", repr(cfg.stem.model), "rigid for udrill drill (the "
+                            "elastic stem runs in udrill impact only: a 16 s drill evaluation "
+                            "on it costs hours, docs/model.md 5.7.3)")],
+                          "not supported by udrill drill")
     d = cfg.simulation.drill
     rocks = all_rocks() if d.rocks == "all" else None if d.rocks is None else list(d.rocks)
     res = _analyze(cfg, rocks, d.calibrate, rock_edit_configs(cfg), progress=progress)

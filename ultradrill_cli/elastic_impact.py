@@ -52,16 +52,14 @@ def check_supported(cfg) -> None:
     if s.horn != "prescribed":
         rows.append(("simulation.impact.horn", repr(s.horn), "prescribed with stem.model "
                      "elastic (the oscillator horn on the elastic stem is not built yet)"))
-    if s.body_free:
-        rows.append(("simulation.impact.body_free", "true", "false with stem.model elastic "
-                     "(the free transducer body on the elastic stem is not built yet)"))
     if s.mass_ratio is not None:
         rows.append(("simulation.impact.mass_ratio", repr(s.mass_ratio), "null with stem.model "
                      "elastic (the rod's mass comes from stem.length, diameter, material)"))
     y0 = s.initial.y0 if s.initial.y0 is not None else s.initial.x0
     if not y0 < 0:
-        rows.append(("simulation.impact.initial", f"x0={s.initial.x0!r}, y0={s.initial.y0!r}",
-                     "the block below the horn's rest position (y0 < 0)"))
+        field = "y0" if s.initial.y0 is not None else "x0"
+        rows.append((f"simulation.impact.initial.{field}", repr(y0),
+                     "the block below the horn's rest position (< 0)"))
     if s.initial.y0 is not None and s.initial.y0 < s.initial.x0:
         rows.append(("simulation.impact.initial.y0", repr(s.initial.y0),
                      f"at or above the stem's top x0 = {s.initial.x0!r}"))
@@ -85,7 +83,9 @@ def rod_params(cfg, horn):
     law = blow_law(cfg)
     # the spring's force and the stem's weight, on the stem's top (the weight is a body force:
     # applied at the top, its static stress in the stem is left out, 0.2 N on 100 mm of steel)
-    force = cfg.stem.spring_force + rod.mass * g
+    spring = (s.spring_accel * rod.mass if s.spring_accel is not None
+              else cfg.stem.spring_force)
+    force = spring + rod.mass * g
     preload = force if 0.0 < force < law.threshold else 0.0
     # the stem starts at rest on the rock, sunk into it by its load (the rigid stem's
     # equilibrium: the rock's surface stays where the top is x0 with the rock unloaded)
@@ -98,11 +98,28 @@ def rod_params(cfg, horn):
                                  cfg.rock.poisson_ratio, cfg.rock.density)
                if s.foot_radiation else 0.0)
     f = float(horn.frequency_hz)
+    # the transducer body pressed towards the rock by the preload, the spring's reaction and
+    # its weight unless the arm carries it (the rigid solver's, impact.params_from_config)
+    body_mass, body_accel = 0.0, 0.0
+    if s.body_free and cfg.environment.preload > 0:
+        from .transducer import build_model
+
+        body_mass = build_model(cfg.transducer).mass
+        push = (cfg.environment.preload + spring
+                + (0.0 if s.body_weight_carried else body_mass * g))
+        body_accel = push / body_mass
+    face0 = float(horn.amplitude_m) * math.cos(2 * math.pi * f * ini.t0)
+    if not y0 < face0:
+        field = "simulation.impact.initial.y0" if ini.y0 is not None else \
+            "simulation.impact.initial.x0"
+        raise ConfigError([(field, repr(y0), f"the block below the horn's face at t0, "
+                            f"u0 cos(2 pi f t0) = {face0:.6g} m")],
+                          "not supported on the elastic stem")
     top = Top(kind="mass", mass=cfg.free_mass.mass, velocity=-ini.ydot0, gap=max(y0 - top0, 0.0),
               gravity=g, horn_gap=-y0, restitution=cfg.free_mass.alpha1,
               horn_amplitude=float(horn.amplitude_m), horn_frequency=f,
               horn_phase=math.fmod(2 * math.pi * f * ini.t0, 2 * math.pi), force=force,
-              zeno_time=s.zeno_time,
+              zeno_time=s.zeno_time, body_mass=body_mass, body_acceleration=body_accel,
               contact_stiffness=(s.contact_stiffness if s.contact_stiffness is not None
                                  else math.inf))
     foot = Foot(kind="rock", k1=law.k1, k2=law.k2, threshold=law.threshold, removal=True,
@@ -238,16 +255,14 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
                      dtype=object)
     top = res.event_where == "top"
     t = rows[:, R.V_T] + t0
-    w_ev = rows[:, R.V_W]
-    # the stem's top after each event: a top row's own w, a foot row's the top's last known
-    top_w = _carry(top, w_ev)
-    top_v = _carry(top, rows[:, R.V_VEL], params.rod_velocity)
-    mass_v = _carry(top, rows[:, R.V_MASS_V], params.top.velocity)
-    mass_x = _carry(top, rows[:, R.V_MASS_X], -params.top.gap)
+    # the top's state at every event (at a foot event, from the top's pieces at its time)
+    top_w, top_v = rows[:, R.V_TOP_W], rows[:, R.V_TOP_VEL]
+    mass_v, mass_x = rows[:, R.V_TOP_MASS_V], rows[:, R.V_TOP_MASS_X]
     m = cfg.free_mass.mass
     a, w = float(horn.amplitude_m), 2 * math.pi * float(horn.frequency_hz)
     phase0 = params.top.horn_phase
-    udot = -a * w * np.sin(w * rows[:, R.V_T] + phase0)
+    body_v = _body_at(rows[:, R.V_T], rows[top], params)[1]
+    udot = -(body_v + a * w * np.sin(w * rows[:, R.V_T] + phase0))     # the face's, z up
     horn_ev = kinds == "horn"
     ydot_after = -mass_v
     # the block's velocity before a horn impact: in free flight since the top's event before
@@ -301,9 +316,37 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
         rock_peak_force=peak, udot=udot, horn_impulse=impulse,
         rock_surface=x_surface - surface,
         t_samples=ts + t0, x_samples=x0 - smp.get("top_w", nothing),
-        y_samples=x0 - smp.get("mass_X", nothing), u_samples=a * np.cos(w * ts + phase0),
+        y_samples=x0 - smp.get("mass_X", nothing),
+        u_samples=a * np.cos(w * ts + phase0) - _body_at(ts, rows[top], params)[0],
         rock_force_samples=smp.get("foot_N", nothing), top_force_samples=smp.get("top_N", nothing),
         figures=figures, rod=res)
+
+
+def _body_at(ts: np.ndarray, top_rows: np.ndarray, params) -> tuple[np.ndarray, np.ndarray]:
+    """The transducer body's displacement and velocity down the rod at the times ``ts`` (rod
+    time), from the top's event rows: on its parabola from the last event before, or, while the
+    block rides the horn, on the closed form of :func:`rod._body` (0 for a fixed body); at an
+    event's own time, after it."""
+    from . import rod as R
+
+    top = params.top
+    if top.body_mass == 0.0 or len(ts) == 0:
+        return np.zeros(len(ts)), np.zeros(len(ts))
+    ep = R._end_params(top, None)
+    times = top_rows[:, R.V_T]
+    idx = np.searchsorted(times, ts, side="right") - 1
+    out, vel = np.empty(len(ts)), np.empty(len(ts))
+    st = np.zeros(R.S_SIZE)
+    for i in np.unique(idx):
+        sel = idx == i
+        if i < 0:
+            st[R.S_BODY_X], st[R.S_BODY_V], st[R.S_PHASE], t_e = 0.0, 0.0, R.PH_FREE, 0.0
+        else:
+            row = top_rows[i]
+            st[R.S_BODY_X], st[R.S_BODY_V] = row[R.V_BODY_X], row[R.V_BODY_V]
+            st[R.S_PHASE], t_e = row[R.V_PHASE], row[R.V_T]
+        out[sel], vel[sel] = R.python_twin(R._body)(ep, st, ts[sel] - t_e, ts[sel])
+    return out, vel
 
 
 def _carry(mask: np.ndarray, values: np.ndarray, start: float = 0.0) -> np.ndarray:

@@ -42,6 +42,17 @@ def compiling() -> bool:
     return HAVE_NUMBA and os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
 
 
+def interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is, down its chain of causes, a KeyboardInterrupt (numba wraps one
+    raised in its call back into the interpreter in SystemErrors)."""
+    seen = 0
+    while exc is not None and seen < 16:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc, seen = exc.__cause__, seen + 1
+    return False
+
+
 class Compiled:
     """A function marked by :func:`njit`: called from Python, it runs compiled (ahead of time
     when :attr:`aot` is set, else numba's dispatcher, made at the first call)."""
@@ -63,7 +74,15 @@ class Compiled:
             _loader()                    # once per process: the built module, if there is one
         if self.aot is not None:
             return self.aot(*args)
-        return self.dispatcher()(*args)
+        try:
+            return self.dispatcher()(*args)
+        except SystemError as exc:
+            # Ctrl-C (or SIGTERM, udrill's) arriving while numba's code calls back into the
+            # interpreter raises there, and numba reports a SystemError caused by it: it is an
+            # interruption, not a failure
+            if interrupted(exc):
+                raise KeyboardInterrupt from None
+            raise
 
     def dispatcher(self):
         """numba's dispatcher of the function (imports numba on first use)."""

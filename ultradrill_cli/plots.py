@@ -422,7 +422,8 @@ def trajectories_figure(data: GroupData) -> Figure:
             for key, name, color in curves:
                 ax.plot(t_ms[sel], np.asarray(a[key])[sel] * 1e3, color=color, lw=1.0,
                         label=name)
-            for mask, col, name, marker, color in ((stem, "events/x", "stem impact", "v", "C3"),
+            stem_name = "stem landing" if "stem_contacts" in data.summary else "stem impact"
+            for mask, col, name, marker, color in ((stem, "events/x", stem_name, "v", "C3"),
                                                    (horn, "events/y", "horn impact", "^", "C4")):
                 keep = (te_ms[mask] >= window[0]) & (te_ms[mask] <= window[1])
                 if np.any(keep):
@@ -437,10 +438,14 @@ def trajectories_figure(data: GroupData) -> Figure:
         mode = data.summary.get("mode", "")
         run_s = data.summary.get("simulated_time_s")
         span = (f"sampled {sampled[0]:.4g}-{sampled[1]:.4g} ms"
-                + (f" of a {run_s:.4g} s run" if run_s else ""))
+                + ((f" of a {run_s * 1e3:.4g} ms run" if run_s < 1 else f" of a {run_s:.4g} s run")
+                   if run_s else ""))
+        contacts = data.summary.get("stem_contacts")        # the elastic stem's landings
         axes[0].set_title(f"Free-mass trajectories ({mode} mode), {span}: "
-                          f"{data.summary.get('stem_impacts', 0)} stem, "
-                          f"{data.summary.get('horn_impacts', 0)} horn impacts in the run")
+                          f"{data.summary.get('stem_impacts', 0)} stem"
+                          + (f" ({contacts} landings)" if contacts is not None else "")
+                          + f", {data.summary.get('horn_impacts', 0)} horn impacts"
+                          + ("" if contacts is not None else " in the run"))
         axes[0].legend(loc="best", ncol=2, fontsize=8)
         what = "horn impacts" if np.any(horn & inside) else "first stem impacts"
         axes[1].set_title(f"zoom on the {what}: {lo:.2f} to {hi:.2f} ms"
@@ -749,8 +754,14 @@ def rock_force_figure(data: GroupData) -> Figure:
             ax.set_ylabel(label("force", unit))
             ax.grid(True, alpha=0.3)
         s = data.summary
+        peak = s.get("peak_rock_force_n")
+        f_p, u_p = scaled(np.array([peak or 1.0]), "N")
         axes[0].set_title(f"Elastic stem: forces over the sampled window; {s.get('blows', 0)} "
-                          f"blows in the run, peak {s.get('peak_rock_force_n') or 0:.0f} N")
+                          "blows in the run" + (f", largest {peak * f_p:.3g} {u_p}" if peak
+                                                else ""))
+        if not len(t_ms):
+            axes[0].text(0.5, 0.5, "no samples (simulation.impact.sample_dt: 0)",
+                         transform=axes[0].transAxes, ha="center", va="center")
         axes[0].legend(loc="best", fontsize=8)
         if len(windows) > 1:
             axes[1].set_title(f"the first blow, from the block's landing: {windows[1][0]:.3f} to "

@@ -60,7 +60,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
-from .impact_laws import horn_impact
+from .impact_laws import body_impact, horn_impact
 from .jit import compiling, njit, python_twin
 from .motion import brent_root_step
 from .rock import envelope_force, episode_dissipation, permanent_penetration
@@ -97,13 +97,17 @@ NQ = len(QUANTITIES)
 
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
 S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
-    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK, S_PEAK = range(17)
-S_SIZE = 17
+    S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK, S_PEAK, S_BODY_X, \
+    S_BODY_V = range(19)
+S_SIZE = 19
 
 # an end's parameters
 E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1, \
-    E_F0, E_HAMP, E_HW, E_HPH, E_ZENO = range(17)
-E_SIZE = 17
+    E_F0, E_HAMP, E_HW, E_HPH, E_ZENO, E_BODY_M, E_BODY_A = range(19)
+E_SIZE = 19
+# E_BODY_M, E_BODY_A: the transducer body carrying the horn (kg; 0: fixed) and its acceleration
+# down the rod from its constant force (the preload, m/s^2); S_BODY_X, S_BODY_V its
+# displacement and velocity down the rod
 # E_HAMP, E_HW, E_HPH: the horn's vibration, amplitude (m), angular frequency (rad/s) and phase
 # at t = 0 (rad): its face at E_HORN - E_HAMP cos(E_HW t + E_HPH), down the rod
 
@@ -128,12 +132,16 @@ C_SIZE = 14
 # C_MERGE: an arriving breakpoint whose jump is at most this (N) is tried as a soft join
 # (0: never); C_MERGED / C_KEPT count the breakpoints so tried that were merged / kept
 
-V_T, V_WHERE, V_KIND, V_VALUE, V_SURFACE, V_PEAK, V_W, V_VEL, V_MASS_V, V_MASS_X = range(10)
-V_SIZE = 10
+V_T, V_WHERE, V_KIND, V_VALUE, V_SURFACE, V_PEAK, V_W, V_VEL, V_MASS_V, V_MASS_X, V_BODY_X, \
+    V_BODY_V, V_PHASE, V_TOP_W, V_TOP_VEL, V_TOP_MASS_V, V_TOP_MASS_X = range(17)
+V_SIZE = 17
 """An event row: time, end, kind, the end's force N at the event; after it, at the foot, the
 rock's surface (the foot's position at which it touches, m down) and the largest force of
 the contact episode so far (N); the end's displacement and velocity (m, m/s, down) and, at
-the top, the mass's velocity and position (m/s, m)."""
+the top, the mass's velocity and position (m/s, m), the body's displacement and velocity
+(m, m/s) and the end's phase after it (``PH_*``); and, at either end, the top's displacement
+and velocity and the mass's velocity and position at that time (from the top's pieces of the
+window for a foot event; after a top event)."""
 
 BRENT_TOL = 1e-15
 """Absolute and relative tolerance of an event's root, in the piece's own ``x`` on [-1, 1]."""
@@ -306,12 +314,17 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         quant[S_VEL, :] = v
         quant[S_W, :] = st[S_W] + h * (q @ v)
         wt = ep[E_HW] * tn + ep[E_HPH]
-        quant[S_MASS_X, :] = _horn_face(ep, tn)
-        quant[S_MASS_V, :] = ep[E_HAMP] * ep[E_HW] * np.sin(wt)
+        bv = _body(ep, st, s, tn)[1]
+        quant[S_MASS_X, :] = _horn_face(ep, st, s, tn)
+        quant[S_MASS_V, :] = bv + ep[E_HAMP] * ep[E_HW] * np.sin(wt)
         evg[0, :] = quant[S_W] - quant[S_MASS_X]          # the stem's top reaching it: a pinch
         evk[0] = EV_PINCH
-        # the face's acceleration down, less g: it holds the block while >= 0 (M17)
-        evg[1, :] = ep[E_HAMP] * ep[E_HW] ** 2 * np.cos(wt) - ep[E_GRAV]
+        # the face's push on the block (its acceleration down less g, per unit mass): it holds
+        # the block while >= 0 (M17); with a free body c + (1 - K) A w^2 cos(theta) - g
+        mb, m = ep[E_BODY_M], ep[E_MASS]
+        kk = m / (mb + m) if mb > 0.0 else 0.0
+        c = (mb * ep[E_BODY_A] + m * ep[E_GRAV]) / (mb + m) if mb > 0.0 else 0.0
+        evg[1, :] = c + (1.0 - kk) * ep[E_HAMP] * ep[E_HW] ** 2 * np.cos(wt) - ep[E_GRAV]
         evk[1] = EV_HORN_RELEASE
         return 2
     if kind == TOP_FREE or (kind == TOP_MASS and st[S_PHASE] == PH_FREE):
@@ -330,7 +343,7 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         if math.isinf(ep[E_HORN]):
             return 1
         # gap to the horn above the mass, its face vibrating (still when E_HAMP = 0)
-        evg[1, :] = quant[S_MASS_X] - _horn_face(ep, tn)
+        evg[1, :] = quant[S_MASS_X] - _horn_face(ep, st, s, tn)
         evk[1] = EV_HORN
         return 2
     if kind != TOP_MASS:
@@ -359,7 +372,7 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         quant[S_MASS_X, :] = x
         evg[0, :] = quant[S_N]
         evk[0] = EV_SEPARATION
-        return _horn_watch(ep, quant, evg, evk, tn)
+        return _horn_watch(ep, st, s, quant, evg, evk, tn)
     # (M64): N = kc (X - w), m V' = -N, Z w' = N - 2 g
     a_mat = np.empty((2, 2))
     a_mat[0, 0], a_mat[0, 1], a_mat[1, 0], a_mat[1, 1] = -kc / z, kc, -1.0 / m, 0.0
@@ -378,16 +391,16 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
     quant[S_MASS_X, :] = x
     evg[0, :] = y[0]
     evk[0] = EV_SEPARATION
-    return _horn_watch(ep, quant, evg, evk, tn)
+    return _horn_watch(ep, st, s, quant, evg, evk, tn)
 
 
 @njit
-def _horn_watch(ep, quant, evg, evk, tn):
+def _horn_watch(ep, st, s, quant, evg, evk, tn):
     """With the mass on the top, the horn is watched too: the stem carrying the block up to
     it is the pinch, which is not modelled (the run stops there)."""
     if math.isinf(ep[E_HORN]):
         return 1
-    evg[1, :] = quant[S_MASS_X] - _horn_face(ep, tn)
+    evg[1, :] = quant[S_MASS_X] - _horn_face(ep, st, s, tn)
     evk[1] = EV_PINCH
     return 2
 
@@ -473,10 +486,33 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk, tn):
 
 
 @njit
-def _horn_face(ep, t):
-    """The horn's face, down the rod (m): its rest position less the tip's vibration
-    ``u = E_HAMP cos(E_HW t + E_HPH)`` (the tip's u is up, towards the transducer)."""
-    return ep[E_HORN] - ep[E_HAMP] * np.cos(ep[E_HW] * t + ep[E_HPH])
+def _horn_face(ep, st, s, t):
+    """The horn's face, down the rod (m), at local time ``s`` of a piece (absolute ``t``): its
+    rest position, moved with the body, less the tip's vibration ``u = E_HAMP cos(E_HW t +
+    E_HPH)`` (the tip's u is up, towards the transducer)."""
+    return ep[E_HORN] + _body(ep, st, s, t)[0] - ep[E_HAMP] * np.cos(ep[E_HW] * t + ep[E_HPH])
+
+
+@njit
+def _body(ep, st, s, t):
+    """``(b, b')``: the transducer body's displacement and velocity down the rod at local time
+    ``s`` of a piece (absolute ``t``).  Fixed: 0.  Free, the block in flight: a parabola under
+    its constant force.  Free, the block riding the face (mass ratio ``K = m / (M_b + m)``):
+    ``b'' = c - K A w^2 cos(theta)``, ``c = (M_b a_b + m g) / (M_b + m)``, in closed form."""
+    if ep[E_BODY_M] == 0.0:
+        return 0.0 * s, 0.0 * s
+    b0, v0, ab = st[S_BODY_X], st[S_BODY_V], ep[E_BODY_A]
+    if st[S_PHASE] != PH_ON_HORN:
+        return b0 + v0 * s + 0.5 * ab * s * s, v0 + ab * s
+    m, mb, a, w = ep[E_MASS], ep[E_BODY_M], ep[E_HAMP], ep[E_HW]
+    kk = m / (mb + m)
+    c = (mb * ab + m * ep[E_GRAV]) / (mb + m)
+    th0 = w * (t - s) + ep[E_HPH]
+    th = w * t + ep[E_HPH]
+    b = (b0 + v0 * s + 0.5 * c * s * s + kk * a * (np.cos(th) - np.cos(th0))
+         + kk * a * w * np.sin(th0) * s)
+    v = v0 + c * s - kk * a * w * (np.sin(th) - np.sin(th0))
+    return b, v
 
 
 @njit
@@ -485,22 +521,30 @@ def _top_event(ep, st, kind, t):
     the horn, moving at ``u'``, which the impact does not change: eq. 11,
     :func:`impact_laws.horn_impact`; its restitution loss and the work the horn did, booked)."""
     if kind == EV_HORN:
-        v, m = st[S_MASS_V], ep[E_MASS]
+        v, m, mb = st[S_MASS_V], ep[E_MASS], ep[E_BODY_M]
         wt = ep[E_HW] * t + ep[E_HPH]
-        uh = ep[E_HAMP] * ep[E_HW] * math.sin(wt)        # the face's velocity, down the rod
-        vp = horn_impact(v, uh, ep[E_A1])
-        loss = 0.5 * m * (v - uh) ** 2 * (1.0 - ep[E_A1] * ep[E_A1])
+        vib = ep[E_HAMP] * ep[E_HW] * math.sin(wt)       # the tip's vibration velocity, down
+        bv = st[S_BODY_V]
+        if mb == 0.0:       # a fixed body: eq. 11
+            vp, bp, mu = horn_impact(v, vib, ep[E_A1]), 0.0, m
+        else:               # a free body: eq. 14 on velocities relative to the vibration
+            vp, bp = body_impact(v, bv, vib, mb / m, ep[E_A1])
+            mu = m * mb / (m + mb)
+        loss = 0.5 * mu * (v - bv - vib) ** 2 * (1.0 - ep[E_A1] * ep[E_A1])
         # the block would be back on the face within zeno_time (its relative speed against the
         # face's acceleration beyond g): the impacts accumulate; it sticks, riding the horn
         # (the rigid solver's rule (M15)-(M17)); the relative motion left is lost
-        over = ep[E_HAMP] * ep[E_HW] ** 2 * math.cos(wt) - ep[E_GRAV]
-        if over > 0.0 and (vp - uh) <= 0.5 * over * ep[E_ZENO]:
-            loss += 0.5 * m * (vp - uh) ** 2
-            vp = uh
+        over = ep[E_BODY_A] * (mb > 0.0) + ep[E_HAMP] * ep[E_HW] ** 2 * math.cos(wt) \
+            - ep[E_GRAV]
+        rel = vp - bp - vib
+        if over > 0.0 and rel <= 0.5 * over * ep[E_ZENO]:
+            loss += 0.5 * mu * rel * rel
+            common = (m * (vp - vib) + mb * bp) / (m + mb) if mb > 0.0 else 0.0
+            vp, bp = common + vib, common
             st[S_PHASE] = PH_ON_HORN
         st[S_HORN_LOSS] += loss
-        st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + loss
-        st[S_MASS_V] = vp
+        st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + 0.5 * mb * (bp * bp - bv * bv) + loss
+        st[S_MASS_V], st[S_BODY_V] = vp, bp
         return
     if kind == EV_HORN_RELEASE:
         st[S_PHASE] = PH_FREE
@@ -519,6 +563,8 @@ def _event_state(events, i, st):
     events[i, V_SURFACE], events[i, V_PEAK] = st[S_SURFACE], st[S_PEAK]
     events[i, V_W], events[i, V_VEL] = st[S_W], st[S_VEL]
     events[i, V_MASS_V], events[i, V_MASS_X] = st[S_MASS_V], st[S_MASS_X]
+    events[i, V_BODY_X], events[i, V_BODY_V] = st[S_BODY_X], st[S_BODY_V]
+    events[i, V_PHASE] = st[S_PHASE]
 
 
 @njit
@@ -767,6 +813,29 @@ def _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q, a, hv, 
 
 
 @njit
+def _hmax(where, ep, st, z, cx):
+    """The longest piece of an end in its present phase: ``8 / rate`` for the largest rate of
+    its law (M63)-(M65), (M68); a transit time where it has none (a free end, the mass in flight
+    or riding the horn: only the arriving wave's resolution then limits a piece)."""
+    rate = 0.0
+    kind = int(ep[E_KIND])
+    phase = st[S_PHASE]
+    if where == WHERE_TOP:
+        if kind == TOP_MASS and phase == PH_CONTACT:
+            kc, m = ep[E_KC], ep[E_MASS]
+            rate = z / m if math.isinf(kc) else max(kc / z, math.sqrt(kc / m))
+    elif phase != PH_FREE:
+        zc = z + ep[E_DAMP]
+        if kind == FOOT_SPRING:
+            rate = ep[E_STIFFNESS] / zc
+        elif kind == FOOT_ROCK:
+            rate = max(ep[E_K1], ep[E_K2]) / zc
+    if rate <= 0.0:
+        return min(cx[C_HMAX], cx[C_TAU])
+    return min(RATE_TIMES_PIECE / rate, cx[C_TAU])
+
+
+@njit
 def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, to_coef, q,
                 xs):
     """One end over the window ``[t0, t1)``.
@@ -816,7 +885,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
     work, der = np.empty(nodes), np.empty(nodes)
     ia = np.empty(max(n_arr, 1), np.int64)
     ih = np.empty(max(n_hist, 1), np.int64)
-    br, weak = _breaks(t0, t1, arriving, n_arr, hist, n_hist, cx[C_MERGE], cx[C_HMAX])
+    br, weak = _breaks(t0, t1, arriving, n_arr, hist, n_hist, cx[C_MERGE],
+                       _hmax(where, ep, st, z, cx))
     eps = 1e-15 * (t1 - t0)
     bi = 0
     while bi < br.shape[0] - 1:
@@ -832,7 +902,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
         nh = _within(hist, n_hist, b0, b1, ih)
         t, same_instant, hard = b0, 0, True
         while t < b1 - eps:
-            h = min(stop - t, cx[C_HMAX])
+            h = min(stop - t, _hmax(where, ep, st, z, cx))
             while True:     # halve the piece until its interpolants are resolved (M62)
                 n_evf = _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
                                a, hv, out, quant, evg, evk)
@@ -915,11 +985,19 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 # the dashpot's work on the piece: c int v^2 dt (Clenshaw-Curtis weights)
                 st[S_RADIATED] += ep[E_DAMP] * h * (q[nodes - 1] @ (quant[S_VEL] ** 2))
             if where == WHERE_TOP and st[S_PHASE] == PH_ON_HORN:
-                # riding the horn, the block's energy is the horn's work (less gravity's)
+                # riding the horn, the block's energy is the horn's work (less gravity's), and
+                # so is a free body's (less its constant force's)
                 m, g = ep[E_MASS], ep[E_GRAV]
                 st[S_HORN_WORK] += (0.5 * m * quant[S_MASS_V, nodes - 1] ** 2
                                     - m * g * quant[S_MASS_X, nodes - 1]
                                     - 0.5 * m * st[S_MASS_V] ** 2 + m * g * st[S_MASS_X])
+            if where == WHERE_TOP and ep[E_BODY_M] > 0.0:
+                b_end, v_end = _body(ep, st, h, t + h)
+                if st[S_PHASE] == PH_ON_HORN:
+                    mb, ab = ep[E_BODY_M], ep[E_BODY_A]
+                    st[S_HORN_WORK] += (0.5 * mb * (v_end ** 2 - st[S_BODY_V] ** 2)
+                                        - mb * ab * (b_end - st[S_BODY_X]))
+                st[S_BODY_X], st[S_BODY_V] = b_end, v_end
             for k in range(nq_end):
                 st[k] = quant[k, nodes - 1]
             while stop == b1 and wk < bj and br[wk] < t + h - eps:
@@ -1042,7 +1120,10 @@ class Top:
     that would strike it again within ``zeno_time`` (s; 0: never) rides it instead until the
     face's acceleration no longer exceeds gravity (the rigid solver's rule, (M15)-(M17)); the
     stem's top reaching the block then, or the horn reaching the block on the top, is the pinch,
-    which stops the run (status 5).
+    which stops the run (status 5).  The horn's body may be free: ``body_mass`` (kg; 0: fixed)
+    moving under a constant force (``body_acceleration``, m/s^2 down the rod: the preload),
+    struck by the block through the horn by eq. 14 on velocities relative to the tip's
+    vibration (:func:`impact_laws.body_impact`), and carrying the block that rides it.
     ``force`` (N, compressive): a constant force on the rod's top from t = 0 (a free or mass
     top), the spring's force and the stem's weight pressing the stem on the rock."""
 
@@ -1060,6 +1141,8 @@ class Top:
     horn_frequency: float = 0.0
     horn_phase: float = 0.0
     zeno_time: float = 0.0
+    body_mass: float = 0.0
+    body_acceleration: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -1175,20 +1258,6 @@ class RodResult:
 
 
 
-def _rates(top: Top, foot: Foot, z: float) -> list:
-    """The ends' rates (1/s): the largest sets the longest piece."""
-    rates = [0.0]
-    if top.kind == "mass":
-        rates.append(z / top.mass)
-        if not math.isinf(top.contact_stiffness):
-            rates += [top.contact_stiffness / z, math.sqrt(top.contact_stiffness / top.mass)]
-    if foot.kind == "spring":
-        rates.append(foot.stiffness / z)
-    if foot.kind == "rock":
-        rates += [foot.k1 / z, foot.k2 / z]
-    return rates
-
-
 
 # ---------------------------------------------------------------------------------------------
 # The driver
@@ -1245,6 +1314,13 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
         if not (top.zeno_time >= 0.0 and math.isfinite(top.zeno_time)):
             raise ValueError(f"top: zeno_time must be finite and >= 0, got {top.zeno_time!r}")
         ep[E_ZENO] = top.zeno_time
+        if not (top.body_mass >= 0.0 and math.isfinite(top.body_mass)
+                and math.isfinite(top.body_acceleration)):
+            raise ValueError(f"top: body_mass must be finite and >= 0 and body_acceleration "
+                             f"finite, got {top.body_mass!r}, {top.body_acceleration!r}")
+        if top.body_mass > 0.0 and not math.isfinite(top.horn_gap):
+            raise ValueError("top: a free body needs a horn (a finite horn_gap)")
+        ep[E_BODY_M], ep[E_BODY_A] = top.body_mass, top.body_acceleration
     else:
         if foot.kind not in FOOT_KINDS:
             raise ValueError(f"unknown foot kind {foot.kind!r}")
@@ -1299,6 +1375,23 @@ def _preload(p: RodParams, foot_st: np.ndarray) -> None:
     elif foot.kind == "rock":
         foot_st[S_W] = load / foot.k2             # on the virgin elastic line, d_r = 0
     foot_st[S_PHASE] = PH_CONTACT if foot.kind in ("wall", "spring") else PH_K2
+
+
+def _top_state_at(ev_top: np.ndarray, ev_foot: np.ndarray, tq: np.ndarray, nodes: int,
+                  kernel: str, mass: bool) -> None:
+    """Fill the ``V_TOP_*`` columns of a window's events: a top event's own state after it; at
+    a foot event, the top's quantity rows of the window evaluated at its time."""
+    ev_top[:, V_TOP_W], ev_top[:, V_TOP_VEL] = ev_top[:, V_W], ev_top[:, V_VEL]
+    ev_top[:, V_TOP_MASS_V], ev_top[:, V_TOP_MASS_X] = ev_top[:, V_MASS_V], ev_top[:, V_MASS_X]
+    if len(ev_foot) == 0:
+        return
+    ends = EndPieces(tq, QUANTITIES, nodes, kernel)
+    ts = ev_foot[:, V_T]
+    ev_foot[:, V_TOP_W] = evaluate(ends, "w", ts)
+    ev_foot[:, V_TOP_VEL] = evaluate(ends, "v", ts)
+    if mass:
+        ev_foot[:, V_TOP_MASS_V] = evaluate(ends, "V", ts)
+        ev_foot[:, V_TOP_MASS_X] = evaluate(ends, "X", ts)
 
 
 def _row_integrals(rows: np.ndarray) -> np.ndarray:
@@ -1396,8 +1489,12 @@ def _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st, s
     bound = math.inf
     # the landing: w_top - X >= 0 until then
     bound = min(bound, _first_fall(0.5 * (accel - g), vt - vm, wt + rt_min - xm))
+    # the body carrying the horn (fixed: b0 = v0 = ab = 0) on its parabola
+    b0, bv0 = top_st[S_BODY_X], top_st[S_BODY_V]
+    ab = ep_top[E_BODY_A] if ep_top[E_BODY_M] > 0.0 else 0.0
     if math.isfinite(ep_top[E_HORN]):                    # the mass reaching the horn's face
-        bound = min(bound, _first_fall(0.5 * g, vm, xm - (ep_top[E_HORN] + ep_top[E_HAMP])))
+        bound = min(bound, _first_fall(0.5 * (g - ab), vm - bv0,
+                                       xm - (ep_top[E_HORN] + ep_top[E_HAMP] + b0)))
     if int(ep_foot[E_KIND]) == FOOT_ROCK:                # the foot reaching the rock
         bound = min(bound, _first_fall(-0.5 * accel, -vf,
                                        foot_st[S_SURFACE] + foot_st[S_DR] - (wf + rf_max)))
@@ -1421,6 +1518,8 @@ def _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st, s
     foot_st[S_VEL] = 2.0 * down_prev_end / z
     top_st[S_MASS_X] = xm + vm * big_t + 0.5 * g * big_t ** 2
     top_st[S_MASS_V] = vm + g * big_t
+    top_st[S_BODY_X] = b0 + bv0 * big_t + 0.5 * ab * big_t ** 2
+    top_st[S_BODY_V] = bv0 + ab * big_t
     return n, down, up
 
 
@@ -1506,11 +1605,11 @@ def solve(p: RodParams, progress=None) -> RodResult:
                 abs(top.force),
                 z * abs(p.rod_velocity), abs(p.preload),
                 hist_peak * (z if top.kind == "velocity" else 1.0), 1e-300)
-    rate_max = max(_rates(top, foot, z))
     x, to_coef, q, xs, gauss_x, gauss_w = _basis(p.nodes)
     nodes = p.nodes
     cx = np.zeros(C_SIZE)
-    cx[C_HMAX] = RATE_TIMES_PIECE / rate_max if rate_max > 0 else tau
+    # the longest piece: a transit time, shorter in a phase with a rate (:func:`_hmax`)
+    cx[C_HMAX] = tau
     cx[C_FLOOR], cx[C_RESOLVE], cx[C_TAU] = p.tol * scale, p.resolve * scale, tau
     cx[C_TINY_F], cx[C_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
     if not (p.merge >= 0.0 and math.isfinite(p.merge)):
@@ -1556,6 +1655,8 @@ def solve(p: RodParams, progress=None) -> RodResult:
                   * top_st[S_MASS_X] + top_st[S_HORN_LOSS] - top_st[S_HORN_WORK]
                   if top.kind == "mass" else 0.0)
         mass_e -= top.force * top_st[S_W]
+        mass_e += (0.5 * top.body_mass * top_st[S_BODY_V] ** 2
+                   - top.body_mass * top.body_acceleration * top_st[S_BODY_X])
         top_spring = (top_st[S_N] ** 2 / (2 * top.contact_stiffness)
                       if top.kind == "mass" and top_st[S_PHASE] == PH_CONTACT
                       and not math.isinf(top.contact_stiffness) else 0.0)
@@ -1600,6 +1701,8 @@ def solve(p: RodParams, progress=None) -> RodResult:
         ok_foot, su, n_su, fq, n_fq, ev_foot, n_ev_foot = advance(
             WHERE_FOOT, ep_foot, z, st_foot, f_in, len(f_in), hist, 0, t0, t1, cx,
             x, to_coef, q, xs)
+        _top_state_at(ev_top[:n_ev_top], ev_foot[:n_ev_foot], tq[:n_tq], nodes, p.kernel,
+                      top.kind == "mass")
         events += [ev_top[:n_ev_top], ev_foot[:n_ev_foot]]
         n_events += n_ev_top + n_ev_foot
         if ADV_PINCH in (ok_top, ok_foot):
@@ -1628,14 +1731,13 @@ def solve(p: RodParams, progress=None) -> RodResult:
         if n_events >= p.max_events:
             status = 3
             break
-        if k % 64 == 63:
-            now = time.perf_counter()
-            if now - wall0 > p.max_wall_s:
-                status = 4
-                break
-            if progress is not None and now - wall_note > 0.2:
-                progress(t1, n_events)
-                wall_note = now
+        now = time.perf_counter()
+        if now - wall0 > p.max_wall_s:
+            status = 4
+            break
+        if progress is not None and now - wall_note > 0.2:
+            progress(t1, n_events)
+            wall_note = now
 
     ev = np.concatenate(events) if events else np.zeros((0, V_SIZE))
     ev = ev[np.argsort(ev[:, V_T], kind="stable")]

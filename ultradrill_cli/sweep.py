@@ -443,6 +443,8 @@ def run_case(base_raw: dict, resolved: dict, overrides: dict, solver_name: str, 
             summary = dict(summary)
             summary.update(requirement_columns(cfg.requirements, summary, solver_name))
         return CaseOutput(index, key, status, summary, msg, "", arrays, time.perf_counter() - t0)
+    except ConfigError as exc:  # a combination the solver cannot run: a bad config, as above
+        return CaseOutput(index, key, 2, {}, exc.format(), "", {}, time.perf_counter() - t0)
     except Exception as exc:  # a failing case never stops the sweep
         return CaseOutput(index, key, 3, {}, f"{type(exc).__name__}: {exc}",
                           traceback.format_exc(), {}, time.perf_counter() - t0)

@@ -13,6 +13,7 @@ from ._common import (
     JsonOpt,
     SetOpt,
     err,
+    fail_config,
     fail_usage,
     load,
     print_json,
@@ -47,6 +48,7 @@ def figures_for(cfg, reqs) -> dict:
     """The summary figures of every solver the requirements need, run on the config."""
     from .. import requirements as rq
     from .. import solvers
+    from ..config import ConfigError
 
     figures: dict = {}
     for name in sorted(rq.solvers_needed(reqs)):
@@ -55,6 +57,8 @@ def figures_for(cfg, reqs) -> dict:
             raise typer.Exit(EXIT_USAGE)
         try:
             figures.update(solvers.get(name).solve(cfg).summary())
+        except ConfigError as exc:      # a combination the solver cannot run: exit 2
+            fail_config(exc)
         except (ValueError, ArithmeticError, RuntimeError) as exc:
             err.print(f"[red]solver {name} failed[/red]: {escape(str(exc))}")
             raise typer.Exit(EXIT_SOLVER) from None
