@@ -191,8 +191,9 @@ def test_a_preload_the_top_does_not_hold_is_refused():
             R.solve(R.RodParams(STEEL, top, f, duration=TAU, preload=load))
 
 
-def _jump_pair(top, foot, transits):
-    p = R.RodParams(STEEL, top, foot, duration=transits * TAU, keep_pieces=0.0)
+def _jump_pair(top, foot, transits, sample_dt=0.0):
+    p = R.RodParams(STEEL, top, foot, duration=transits * TAU, keep_pieces=0.0,
+                    sample_dt=sample_dt)
     a, b = R.solve(p), R.solve(R.RodParams(**{**p.__dict__, "jump": False}))
     assert a.status == 0 and b.status == 0
     return a, b
@@ -206,12 +207,22 @@ def test_the_free_flight_jump_is_the_stepped_solution():
     1e-11, and the total is the block's initial energy to 1e-14 (the stepped run's rounding
     over 300 windows is 4e-12)."""
     top = R.Top(kind="mass", mass=M, velocity=1.0, gravity=9.8, force=0.5)
-    a, b = _jump_pair(top, R.Foot(kind="free"), 300)
+    a, b = _jump_pair(top, R.Foot(kind="free"), 300, sample_dt=TAU / 7.3)
     assert a.counters["jumped"] >= 290 and b.counters["jumped"] == 0
     assert a.counters["windows"] == b.counters["windows"]
     for key in ("rod_energy", "rod_momentum", "mass_energy"):
         assert a.ledger[key][-1] == pytest.approx(b.ledger[key][-1], rel=1e-11)
     assert a.ledger["total_energy"][-1] == pytest.approx(0.5 * M * 1.0 ** 2, rel=1e-14)
+    # the samples of the jumped windows are the closed form's: the stepped run's, to its own
+    # rounding, which grows by about 4e-14 of the scale a transit (1.1e-11 at the end of the
+    # 300, the foot's velocity; 1e-13 a transit allowed); the waves' fronts reach
+    # the ends at multiples of tau, where the velocities jump, a sample on one taking the side
+    # after it in both
+    np.testing.assert_array_equal(a.samples["t"], b.samples["t"])
+    for key in ("top_w", "top_v", "foot_w", "foot_v", "mass_X", "mass_V"):
+        scale = np.max(np.abs(b.samples[key]))
+        np.testing.assert_allclose(a.samples[key], b.samples[key], rtol=0,
+                                   atol=1e-13 * 300 * scale)
 
 
 def test_the_jump_stops_before_the_block_lands_again():

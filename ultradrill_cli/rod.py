@@ -1180,8 +1180,8 @@ class RodParams:
     sampling (``sample_dt`` s, 0: none; taken window by window up to ``sample_until`` s, so a
     long run need not keep its pieces), ``jump``: while both ends are free (the mass in
     flight) the windows in which no event can happen are jumped over in closed form
-    (:func:`_free_flight_jump`; only past ``keep_pieces`` and ``sample_until``: a jumped
-    window has no pieces) and the
+    (:func:`_free_flight_jump`; only past ``keep_pieces``: a jumped window has no pieces, its
+    samples are the closed form's) and the
     ``kernel``: ``"numba"`` compiled (needs numba), ``"python"`` the very same functions
     uncompiled, ``"auto"`` compiled when numba can be imported."""
 
@@ -1336,10 +1336,14 @@ def _end_params(top: Top | None, foot: Foot | None) -> np.ndarray:
 
 
 def _dissipation(foot: Foot, st: np.ndarray) -> float:
-    """The rock's dissipation so far (J, (M51)), the current episode to its last turning point."""
+    """The rock's dissipation so far (J, (M51)): the current episode to its deepest point, the
+    foot's present penetration while it crushes."""
     if foot.kind != "rock":
         return 0.0
-    return st[S_COMMITTED] + episode_dissipation(st[S_DMAX], foot.k1, foot.k2, foot.threshold)
+    d = st[S_DMAX]
+    if st[S_PHASE] == PH_K1:
+        d = max(d, st[S_W] - st[S_SURFACE])
+    return st[S_COMMITTED] + episode_dissipation(d, foot.k1, foot.k2, foot.threshold)
 
 
 def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
@@ -1348,9 +1352,14 @@ def _foot_elastic_energy(foot: Foot, st: np.ndarray) -> float:
         n = st[S_N] if foot.damping == 0.0 else foot.stiffness * st[S_W]
         return n ** 2 / (2 * foot.stiffness)
     if foot.kind == "rock" and st[S_PHASE] != PH_FREE:
-        # the spring's force, not the dashpot's
-        n = (st[S_N] if foot.damping == 0.0
-             else foot.k2 * (st[S_W] - st[S_SURFACE] - st[S_DR]))
+        # the spring's force, not the dashpot's: on the virgin curve while crushing, else on
+        # the unloading line
+        if foot.damping == 0.0:
+            n = st[S_N]
+        elif st[S_PHASE] == PH_K1:
+            n = envelope_force(st[S_W] - st[S_SURFACE], foot.k1, foot.k2, foot.threshold)
+        else:
+            n = foot.k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
         return n ** 2 / (2 * foot.k2)
     return 0.0
 
@@ -1442,6 +1451,47 @@ def _antiderivative(n: int, samples: int):
     eye = np.eye(n)
     anti = np.stack([cheb.chebint(eye[i], lbnd=-1.0) for i in range(n)], axis=1)
     return anti, cheb.chebvander(np.linspace(-1.0, 1.0, samples), n)
+
+
+def _free_end_at(first: np.ndarray, second: np.ndarray, a1: float, b1: float, a2: float,
+                 b2: float, tau: float, accel: float, kick: float, w0: float,
+                 big_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(w, v)`` of a free end at the times ``big_t`` after a jump's start (see
+    :func:`_periodic_part`): ``v = j kick + a + b r(sigma)`` in round trip ``j`` at
+    ``sigma = T mod 2 tau`` (``kick = 2 F / Z``), ``w`` its integral from ``w0``."""
+    n = first.shape[1] - P_C
+    anti_of, _ = _antiderivative(n, 2)
+
+    def cumulative(rows, x):
+        # int_0^x r and r(x) on the window's rows (x from the first row's start)
+        starts = rows[:, P_T0] - rows[0, P_T0]
+        h = rows[:, P_T1] - rows[:, P_T0]
+        anti = (rows[:, P_C:] @ anti_of.T) * (0.5 * h)[:, None]
+        ends = cheb.chebval(1.0, anti.T)
+        before = np.concatenate([[0.0], np.cumsum(ends)[:-1]])
+        i = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(rows) - 1)
+        u = np.clip(2.0 * (x - starts[i]) / h[i] - 1.0, -1.0, 1.0)
+        vander = cheb.chebvander(u, n)                 # T_0 .. T_n at each point
+        val = np.sum(vander[:, :n] * rows[i, P_C:], axis=1)
+        ant = np.sum(vander * anti[i], axis=1)
+        return before[i] + ant, val, float(ends.sum())
+
+    # a time on a window's edge (to rounding) is the next window's start, as in the stepped
+    # solver: the histories may jump there
+    j = np.floor(big_t / (2 * tau) + 1e-12)
+    sigma = np.maximum(big_t - 2 * tau * j, 0.0)
+    lo = sigma < tau * (1.0 - 1e-12)
+    w = np.empty(len(big_t))
+    v = np.empty(len(big_t))
+    c1, r1, i1 = cumulative(first, np.minimum(sigma, tau))
+    c2, r2, _ = cumulative(second, np.where(lo, 0.0, np.maximum(sigma - tau, 0.0)))
+    end1 = a1 * tau + b1 * i1
+    cs = np.where(lo, a1 * sigma + b1 * c1, end1 + a2 * (sigma - tau) + b2 * c2)
+    v[:] = j * kick + np.where(lo, a1 + b1 * r1, a2 + b2 * r2)
+    # w = w0 + sum over the round trips done (each the first's displacement plus j kick 2 tau)
+    whole = end1 + a2 * tau + b2 * cumulative(second, np.array([tau]))[2]
+    w[:] = w0 + j * whole + kick * 2 * tau * j * (j - 1) / 2 + j * kick * sigma + cs
+    return w, v
 
 
 def _first_fall(a: float, b: float, c: float) -> float:
@@ -1538,6 +1588,30 @@ def _end_value(rows: np.ndarray) -> float:
     """The last row's value at its end."""
     r = rows[-1]
     return float(np.sum(r[P_C:P_C + int(r[P_NC])]))
+
+
+def _sample_jump(samples: dict, t0: float, t1: float, dt: float, tau: float, z: float, top,
+                 ep_top, top_st, foot_st, sent_down, sent_up) -> None:
+    """Append the ends' quantities at the sample times in ``[t0, t1)`` of a jump that started
+    at ``t0`` from the states and waves given (:func:`_free_end_at`; both ends free: no
+    forces)."""
+    ts = np.arange(math.ceil(t0 / dt - 1e-9), math.ceil(t1 / dt - 1e-9)) * dt
+    ts = ts[(ts >= t0) & (ts < t1)]
+    big_t = ts - t0
+    f0 = top.force
+    accel, kick = f0 / (z * tau), 2.0 * f0 / z
+    wt, vt = _free_end_at(sent_up, sent_down, f0 / z, -2.0 / z, f0 / z, 2.0 / z, tau, accel,
+                          kick, top_st[S_W], big_t)
+    wf, vf = _free_end_at(sent_down, sent_up, 0.0, 2.0 / z, 2.0 * f0 / z, -2.0 / z, tau, accel,
+                          kick, foot_st[S_W], big_t)
+    g = ep_top[E_GRAV]
+    zero = np.zeros(len(ts))
+    for key, val in (("t", ts), ("top_N", zero), ("top_v", vt), ("top_w", wt),
+                     ("foot_N", zero), ("foot_v", vf), ("foot_w", wf),
+                     ("mass_V", top_st[S_MASS_V] + g * big_t),
+                     ("mass_X", top_st[S_MASS_X] + top_st[S_MASS_V] * big_t
+                      + 0.5 * g * big_t ** 2)):
+        samples.setdefault(key, []).append(val)
 
 
 def _sample(samples: dict, t0: float, t1: float, dt: float, tq, fq, nodes: int, kernel: str,
@@ -1681,12 +1755,15 @@ def solve(p: RodParams, progress=None) -> RodResult:
     while k < n_win - 1:
         k += 1
         if (can_jump and top_st[S_PHASE] == PH_FREE and foot_st[S_PHASE] == PH_FREE
-                and k * tau >= p.keep_pieces
-                and (p.sample_dt == 0 or k * tau >= p.sample_until)):
+                and k * tau >= p.keep_pieces):
+            before = (top_st.copy(), foot_st.copy(), sent_down, sent_up)
             jump = _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st,
                                      sent_down, sent_up, nodes)
             if jump is not None:
                 n_j, sent_down, sent_up = jump
+                if p.sample_dt > 0 and k * tau < p.sample_until:
+                    _sample_jump(samples, k * tau, min((k + n_j) * tau, p.sample_until),
+                                 p.sample_dt, tau, z, top, ep_top, *before)
                 k += n_j
                 jumped += n_j
                 record(k * tau)
