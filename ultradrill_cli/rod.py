@@ -744,6 +744,8 @@ def _jump(pieces, i, hmax):
     """The jump of a history at the start of piece row ``i`` from the row before it, which ends
     there: the larger of the jump in value and that in slope times ``hmax`` (N)."""
     left, right = pieces[i - 1], pieces[i]
+    if not (left[P_T1] > left[P_T0] and right[P_T1] > right[P_T0]):
+        return math.inf
     nl, nr = int(left[P_NC]), int(right[P_NC])
     v_l, v_r, d_l, d_r = 0.0, 0.0, 0.0, 0.0
     for k in range(nl):         # T_k(1) = 1, T_k'(1) = k^2
@@ -902,6 +904,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
         nh = _within(hist, n_hist, b0, b1, ih)
         t, same_instant, hard = b0, 0, True
         while t < b1 - eps:
+            while stop == b1 and wk < bj and br[wk] <= t + eps:
+                wk += 1             # a weak breakpoint where a piece starts: nothing to merge
             h = min(stop - t, _hmax(where, ep, st, z, cx))
             while True:     # halve the piece until its interpolants are resolved (M62)
                 n_evf = _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
@@ -937,6 +941,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                     if r >= 0.0 and (fired < 0 or r < fired_at):
                         fired, fired_at = e, r
             kind = evk[fired] if fired >= 0 else -1
+            if fired >= 0 and t + fired_at == t:
+                fired_at = 0.0      # below the resolution of the time: at this instant
             if fired >= 0 and 0.0 < fired_at < h:
                 h = fired_at        # the same phase again, on the piece up to the event
                 _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
