@@ -245,10 +245,11 @@ def test_the_jump_stops_before_the_block_lands_again():
 def test_a_block_accumulating_impacts_on_the_ringing_top_stops_as_chatter():
     """Under a strong pull (5e4 m/s^2) the block lands again and again on the free stem's
     ringing top ever faster (Zeno), which nothing sums in the rod's top: the run stops with
-    the chatter status once an end has 4096 events in one transit (it ran until the machine's
-    memory was gone before)."""
+    the chatter status (its impacts come closer than the time's resolution: more than 8 at
+    one instant; or 4096 in one transit) instead of running until the machine's memory is gone
+    (as it did)."""
     top = R.Top(kind="mass", mass=M, velocity=-0.3, gap=1e-6, gravity=5e4, force=0.5)
     res = R.solve(R.RodParams(STEEL, top, R.Foot(kind="free"), duration=400 * TAU,
                               keep_pieces=0.0))
     assert res.status == 2 and "Zeno" in res.message
-    assert len(res.event_t) >= R.MAX_WINDOW_EVENTS
+    assert len(res.event_t) > 1000 and res.event_t[-1] < 400 * TAU

@@ -903,6 +903,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
         na = _within(arriving, n_arr, b0, b1, ia)
         nh = _within(hist, n_hist, b0, b1, ih)
         t, same_instant, hard = b0, 0, True
+        graze, last_kind = -1, -1
         while t < b1 - eps:
             while stop == b1 and wk < bj and br[wk] <= t + eps:
                 wk += 1             # a weak breakpoint where a piece starts: nothing to merge
@@ -930,6 +931,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 ec[e, P_NC] = nodes
                 ec[e, P_C:] = to_coef @ evg[e]
             for e in range(n_evf):
+                if evk[e] == graze:
+                    continue
                 tiny = cx[C_TINY_W] if evk[e] == EV_CONTACT else cx[C_TINY_F]
                 if _starts_outside(ec, e, tiny, work, der):
                     fired = e
@@ -938,6 +941,8 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 for e in range(n_evf):
                     tiny = cx[C_TINY_W] if evk[e] == EV_CONTACT else cx[C_TINY_F]
                     r = _first_root(ec, e, h, tiny, xs)
+                    if evk[e] == graze and t + r <= t:
+                        continue            # not again at this instant
                     if r >= 0.0 and (fired < 0 or r < fired_at):
                         fired, fired_at = e, r
             kind = evk[fired] if fired >= 0 else -1
@@ -948,6 +953,13 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q,
                        a, hv, out, quant, evg, evk)
             if fired >= 0 and fired_at == 0.0:
+                # the foot grazing the rock: released and touching again at one instant (its
+                # force and its speed against the relaxing surface both 0 to rounding): it
+                # stays on the rock, not released again at this instant (a sticking rule)
+                if (where == WHERE_FOOT and kind == EV_CONTACT and same_instant > 0
+                        and last_kind == EV_RELEASE):
+                    graze = EV_RELEASE
+                last_kind = kind
                 same_instant += 1
                 if same_instant > 8 or n_ev >= MAX_WINDOW_EVENTS:
                     return ADV_CHATTER, sent, n_sent, quants, n_q, events, n_ev
@@ -965,6 +977,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 hard = True
                 continue
             same_instant = 0
+            graze, last_kind = -1, -1
             c_out = to_coef @ out
             n_keep = 1
             for i in range(nodes - 1, -1, -1):
