@@ -16,6 +16,8 @@ measured here on the same chain; the drill itself does not run the elastic stem 
 import argparse
 import time
 
+from _timing import best
+
 from ultradrill_cli import drilling
 from ultradrill_cli.config import load_config
 
@@ -39,13 +41,7 @@ def _stepped(ms: float):
     return rod.solve(dataclasses.replace(p, jump=False))
 
 
-def _best(fn, repeat: int):
-    best, r = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.process_time()
-        r = fn()
-        best = min(best, time.process_time() - t0)
-    return r, best
+
 
 
 def main(argv=None):
@@ -58,9 +54,9 @@ def main(argv=None):
     print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
     print("prototype on granite, body fixed; rigid vs elastic stem (foot radiating):")
     for ms in (5.0, 10.0, 20.0):
-        rig, t_r = _best(lambda ms=ms: _run("rigid", ms), args.repeat)
-        el, t_e = _best(lambda ms=ms: _run("elastic", ms), max(1, args.repeat // 3))
-        st, t_s = _best(lambda ms=ms: _stepped(ms), 1)
+        rig, t_r = best(lambda ms=ms: _run("rigid", ms), args.repeat)
+        el, t_e = best(lambda ms=ms: _run("elastic", ms), max(1, args.repeat // 3))
+        st, t_s = best(lambda ms=ms: _stepped(ms), 1)
         s = el.summary()
         print(f"  {ms:4.0f} ms: rigid {len(rig.t):4d} events {1e3 * t_r:8.2f} ms | elastic "
               f"{s['events']:4d} events {s['pieces']:7d} pieces {1e3 * t_e:9.1f} ms "

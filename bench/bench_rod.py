@@ -27,6 +27,8 @@ import argparse
 import math
 import time
 
+from _timing import best
+
 from ultradrill_cli import rod as R
 from ultradrill_cli.jit import compiling
 
@@ -61,14 +63,7 @@ def _radiating(transits: int, kernel: str, merge: float):
                                max_pieces=10 ** 8, kernel=kernel, merge=merge))
 
 
-def _best(fn, repeat: int):
-    """(result, fastest CPU time of ``repeat`` calls)."""
-    best, r = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.process_time()
-        r = fn()
-        best = min(best, time.process_time() - t0)
-    return r, best
+
 
 
 def main(argv=None):
@@ -86,16 +81,16 @@ def main(argv=None):
     print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
 
     for v in (1.0, 6.0):
-        b, t_k = _best(lambda v=v: _blow(v, kern), args.repeat)
-        _, t_p = _best(lambda v=v: _blow(v, "python"), max(1, args.repeat // 2))
+        b, t_k = best(lambda v=v: _blow(v, kern), args.repeat)
+        _, t_p = best(lambda v=v: _blow(v, "python"), max(1, args.repeat // 2))
         print(f"block_blow 5 g at {v:g} m/s, {b.pieces} pieces, {b.rock_contacts} rock and "
               f"{b.top_contacts} top contacts:")
         print(f"  kernel={kern}: {1e3 * t_k:.2f} ms per blow, {b.pieces / t_k:,.0f} pieces/s")
         print(f"  uncompiled:   {1e3 * t_p:.1f} ms per blow, {b.pieces / t_p:,.0f} pieces/s; "
               f"compiled / uncompiled {t_p / t_k:.1f}x")
 
-    r, t_k = _best(lambda: _long(kern), args.repeat)
-    _, t_p = _best(lambda: _long("python"), 1)
+    r, t_k = best(lambda: _long(kern), args.repeat)
+    _, t_p = best(lambda: _long("python"), 1)
     n = r.counters["pieces"]
     print(f"solve, block on the stem pressed on a spring, 200 transits, {n} pieces:")
     print(f"  kernel={kern}: {1e3 * t_k:.1f} ms ({1e3 * t_k / 200:.3f} ms per transit), "
@@ -108,7 +103,7 @@ def main(argv=None):
     print(f"block between a still horn and the stem (kernel={kern}), against the long run's "
           f"{1e3 * base:.3f} ms per transit:")
     for transits in (150, 300, 600):
-        c, t_c = _best(lambda n=transits: _chain(n, kern), max(1, args.repeat // 5))
+        c, t_c = best(lambda n=transits: _chain(n, kern), max(1, args.repeat // 5))
         print(f"  {transits:4d} transits: {len(c.event_t):4d} events, "
               f"{c.counters['pieces'] / transits:7.1f} pieces per transit, "
               f"{t_c / transits / base:6.1f}x the long run's time per transit")
@@ -119,7 +114,7 @@ def main(argv=None):
           f"(kernel={kern}), 1000 transits, merged (merge = 64) against kept (merge = 0):")
     runs = {}
     for merge in (64.0, 0.0):
-        runs[merge] = _best(lambda m=merge: _radiating(1000, kern, m), 1)
+        runs[merge] = best(lambda m=merge: _radiating(1000, kern, m), 1)
     (a, t_a), (b, t_b) = runs[64.0], runs[0.0]
     fewer = b.counters["pieces"] / a.counters["pieces"]
     print(f"  merged: {a.counters['pieces']:7d} pieces, {a.counters['merged']} breakpoints "

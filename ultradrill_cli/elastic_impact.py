@@ -28,6 +28,7 @@ import numpy as np
 
 from . import paper
 from .config import ConfigError
+from .impact import EventTable
 
 KINDS = {("top", "contact"): "stem", ("top", "separation"): "release", ("top", "horn"): "horn",
          ("foot", "contact"): "rock_contact", ("foot", "release"): "rock_release",
@@ -139,7 +140,7 @@ def rod_params(cfg, horn):
 
 
 @dataclass
-class ElasticImpactResult:
+class ElasticImpactResult(EventTable):
     """The free mass on the elastic stem: the event table in the rigid solver's columns (state
     after each event, z up from the horn's rest position), dense samples over
     ``simulation.impact.sample_window`` and the run's figures.
@@ -151,23 +152,6 @@ class ElasticImpactResult:
 
     status: int
     message: str
-    t: np.ndarray
-    kind: np.ndarray
-    x: np.ndarray
-    xdot: np.ndarray
-    y: np.ndarray
-    ydot: np.ndarray
-    impulse: np.ndarray
-    energy_change: np.ndarray
-    stem_energy_change: np.ndarray
-    rock_peak_force: np.ndarray
-    udot: np.ndarray
-    horn_impulse: np.ndarray
-    rock_surface: np.ndarray
-    t_samples: np.ndarray
-    x_samples: np.ndarray
-    y_samples: np.ndarray
-    u_samples: np.ndarray
     rock_force_samples: np.ndarray
     """The force of the stem's foot on the rock (N, compressive), on ``t_samples``."""
     top_force_samples: np.ndarray

@@ -314,14 +314,10 @@ class ImpactParams:
 # result
 # ----------------------------------------------------------------------------------------------
 @dataclass
-class ImpactResult:
-    """Event table (state after each event), dense samples and counters of one run.
-
-    ``impulse``: for ``stem``, ``pinch`` and ``stick``-on-stem events the momentum change of the
-    stem, M (xdot+ - xdot-) (N s, +z); for ``horn`` and ``stick``-on-horn events that of the
-    block, m (ydot+ - ydot-); 0 for other events.  ``energy_change``: change of the total
-    kinetic energy at the event (J, <= 0 unless the horn does work).
-    """
+class EventTable:
+    """The free mass's event table (state after each event; z up from the horn tip's rest
+    position, SI) and its dense samples: the columns every free-mass result has
+    (:func:`views.impact_groups` stores them), the rigid stem's and the elastic one's."""
 
     t: np.ndarray
     kind: np.ndarray
@@ -348,6 +344,18 @@ class ImpactResult:
     x_samples: np.ndarray
     y_samples: np.ndarray
     u_samples: np.ndarray
+
+
+@dataclass
+class ImpactResult(EventTable):
+    """Event table (state after each event), dense samples and counters of one run.
+
+    ``impulse``: for ``stem``, ``pinch`` and ``stick``-on-stem events the momentum change of the
+    stem, M (xdot+ - xdot-) (N s, +z); for ``horn`` and ``stick``-on-horn events that of the
+    block, m (ydot+ - ydot-); 0 for other events.  ``energy_change``: change of the total
+    kinetic energy at the event (J, <= 0 unless the horn does work).
+    """
+
     status: int
     message: str
     t_end: float
