@@ -170,8 +170,7 @@ def test_an_interrupted_elastic_run_exits_130_and_leaves_no_file(sig, tmp_path):
 
     out = tmp_path / "r.h5"
     cmd = [sys.executable, "-m", "ultradrill_cli", "impact", "--out", str(out), "--set",
-           "stem.model=elastic", "--set", "simulation.impact.body_free=false", "--duration",
-           "200 ms"]
+           "stem.model=elastic", "--duration", "200 ms"]       # about 15 s with the free body
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6.0)
