@@ -132,7 +132,8 @@ def test_the_result_file_has_the_forces_with_units(tmp_path):
         assert {"horn", "stem", "rock_release"} <= kinds
 
 
-def test_jumping_the_free_flights_changes_nothing_but_the_cost():
+@pytest.mark.parametrize("body_free", ["false", "true"])
+def test_jumping_the_free_flights_changes_nothing_but_the_cost(body_free):
     """The stem off the rock and the block in flight (most of a run): the windows in which no
     event can happen are jumped in closed form (docs/model.md 5.7.3). Against the same chain
     stepped window by window: the same events (the first 11, to the first landing after a
@@ -143,7 +144,8 @@ def test_jumping_the_free_flights_changes_nothing_but_the_cost():
 
     from ultradrill_cli import rod
 
-    cfg = load_config(None, [*FIXED, "stem.model=elastic", "simulation.impact.duration=6 ms"])[0]
+    cfg = load_config(None, [f"simulation.impact.body_free={body_free}", "stem.model=elastic",
+                             "simulation.impact.duration=6 ms"])[0]
     p, *_ = elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))
     p = dataclasses.replace(p, sample_dt=0.0)
     a, b = rod.solve(p), rod.solve(dataclasses.replace(p, jump=False))

@@ -10,9 +10,10 @@ threshold law (M50) with removal and, by default, its radiation into the rock (M
 between events (d'Alembert along the rod, the ends' laws spectrally), so the cost grows with
 the simulated time and with the events whose wave fronts are still ringing in the stem.
 
-What it does not do yet (refused with the field to change): the free transducer body
-(``simulation.impact.body_free``), the oscillator horn, the paper mode without rock; a
-pinch (the stem pushed up to the horn) is not modelled as the rigid solver's pinched phase.
+The transducer body is free or fixed as for the rigid stem (``simulation.impact.body_free``).
+What it does not do yet (refused with the field to change): the oscillator horn, the paper
+mode without rock, ``mass_ratio``; a pinch (the stem pushing the block up to the horn) is not
+modelled as the rigid solver's pinched phase: the run stops there.
 
 Coordinates of the result: as the rigid solver's, z up from the rock towards the transducer,
 relative to the horn tip's rest position (``x`` the stem's top, ``y`` the block, ``u`` the

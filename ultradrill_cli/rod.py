@@ -817,8 +817,9 @@ def _phase(where, ep, z, st, arriving, ia, na, hist, ih, nh, t, h, x, q, a, hv, 
 @njit
 def _hmax(where, ep, st, z, cx):
     """The longest piece of an end in its present phase: ``8 / rate`` for the largest rate of
-    its law (M63)-(M65), (M68); a transit time where it has none (a free end, the mass in flight
-    or riding the horn: only the arriving wave's resolution then limits a piece)."""
+    its law (M63)-(M65), (M68) and, at a top under a vibrating horn, the horn's angular
+    frequency; a transit time where it has none (a free end, the mass in flight under a still
+    horn: only the arriving wave's resolution then limits a piece)."""
     rate = 0.0
     kind = int(ep[E_KIND])
     phase = st[S_PHASE]
@@ -826,6 +827,10 @@ def _hmax(where, ep, st, z, cx):
         if kind == TOP_MASS and phase == PH_CONTACT:
             kc, m = ep[E_KC], ep[E_MASS]
             rate = z / m if math.isinf(kc) else max(kc / z, math.sqrt(kc / m))
+        if kind == TOP_MASS and ep[E_HAMP] > 0.0:
+            # the horn's face is in the event functions (and the riding block's motion), which
+            # the resolution test does not see: its angular frequency is a rate too
+            rate = max(rate, ep[E_HW])
     elif phase != PH_FREE:
         zc = z + ep[E_DAMP]
         if kind == FOOT_SPRING:
