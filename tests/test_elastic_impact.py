@@ -183,3 +183,18 @@ def test_an_interrupted_elastic_run_exits_130_and_leaves_no_file(sig, tmp_path):
     assert "interrupted" in err and "Traceback" not in err
     assert not out.exists() and not any(f.name.startswith("r.") for f in tmp_path.iterdir()
                                         if f != out)
+
+
+@pytest.mark.parametrize("body_free", ["false", "true"])
+def test_the_ledger_closes_with_the_block_riding_the_horn(body_free):
+    """A long zeno_time (10 ms) makes every horn impact whose return would be quick a ride
+    on the horn: the block carried by the face (and with the free body, the two moving
+    together in closed form) until the face no longer holds it. The horn's work booked piece
+    by piece while riding keeps the ledger closed to 1e-11 of it."""
+    res = drilling.solve_impact(load_config(None, [
+        f"simulation.impact.body_free={body_free}", "simulation.impact.duration=6 ms",
+        "simulation.impact.zeno_time=10 ms", "stem.model=elastic"])[0])
+    assert "horn_release" in set(res.kind)
+    led = res.rod.ledger
+    e = led["total_energy"]
+    assert np.max(np.abs(e - e[0])) <= 1e-11 * led["horn_work"][-1]
