@@ -480,6 +480,18 @@ class ImpactSettings(Strict):
         None, description="stem.model elastic: a linear contact stiffness between block and "
         "stem top (docs/model.md (M64)), at most 1e11 N/m (stiffer contacts cost pieces of "
         "picoseconds; use direct contact); null: direct contact (M63)")
+    stem_solver: Literal["exact", "lattice"] = Field(
+        "exact", description="stem.model elastic: exact (the rod solver, d'Alembert's waves "
+        "as Chebyshev pieces, docs/model.md 5.7.3) or lattice (the same ends on a "
+        "characteristic lattice of stem_cells cells, second order, about 10x faster on long "
+        "runs, docs/model.md 5.7.4)")
+    stem_cells: Annotated[int, Field(ge=4, le=4096)] = Field(
+        32, description="stem_solver lattice: cells along the stem (time step = transit "
+        "time / stem_cells; 32: a blow's peak force to about 1e-3, docs/model.md 5.7.4)")
+    stem_quiet: Annotated[Number, Field(ge=0, le=1e-3)] = Field(
+        1e-6, description="stem_solver lattice: a stem resting on the rock whose waves are "
+        "all within stem_quiet of the force scale of static is set static and skipped until "
+        "the block comes back (the energy removed is booked); 0: never")
 
 
 LOADED_Q = 422.0

@@ -65,6 +65,10 @@ def check_supported(cfg) -> None:
     if s.initial.y0 is not None and s.initial.y0 < s.initial.x0:
         rows.append(("simulation.impact.initial.y0", repr(s.initial.y0),
                      f"at or above the stem's top x0 = {s.initial.x0!r}"))
+    if s.stem_solver == "lattice" and s.contact_stiffness is not None:
+        rows.append(("simulation.impact.contact_stiffness", repr(s.contact_stiffness),
+                     "null with simulation.impact.stem_solver lattice (direct contact only; "
+                     "the exact solver takes a contact stiffness)"))
     if rows:
         raise ConfigError(rows, "not supported on the elastic stem")
 
@@ -232,8 +236,13 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
     t0, x_surface = s.initial.t0, s.initial.x0
     x0 = x_surface - sink       # the stem's top at the start
     wall = time.perf_counter()
-    res = R.solve(params, progress=None if progress is None
-                  else (lambda t, n: progress(t0 + t, n)))
+    report = None if progress is None else (lambda t, n: progress(t0 + t, n))
+    if s.stem_solver == "lattice":
+        from . import lattice
+
+        res = lattice.solve(params, cells=s.stem_cells, quiet=s.stem_quiet, progress=report)
+    else:
+        res = R.solve(params, progress=report)
     wall = time.perf_counter() - wall
     rows = res.event_rows
     kinds = np.array([KINDS[(w, k)] for w, k in zip(res.event_where, res.event_kind)],
@@ -290,8 +299,16 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
         "foot_damping_n_s_m": damping,
         "pieces": int(res.counters["pieces"]),
         "merged_breakpoints": int(res.counters["merged"]),
+        "stem_solver": s.stem_solver,
         "wall_s": wall,
     }
+    if s.stem_solver == "lattice":
+        c = res.counters
+        figures.update({"stem_cells": int(c["cells"]), "lattice_step_s": float(c["dt"]),
+                        "lattice_steps": int(c["steps"]),
+                        "quiet_steps": int(c["quiet_steps"]), "quiet_jumps": int(c["quiets"]),
+                        "quiet_removed_j": float(led["quiet_removed"][-1])
+                        if len(res.t_win) else 0.0})
     status = STATUS[res.status]
     return ElasticImpactResult(
         status=status, message=result_mod.message("impact", status, res.message

@@ -1,0 +1,54 @@
+"""Benchmark of the elastic stem's two solvers, and both against the rigid stem.  A script,
+not a test.
+
+Prints, measured in the same run (CPU times of this process, best of ``--repeat``), the
+prototype's free mass on granite (the default config: body free, the foot radiating), over
+20 and 200 ms of simulated time, and 2 s for the lattice and the rigid stem: events, CPU time
+and the ratios exact / lattice and lattice / rigid; and the lattice's own figures (steps,
+quiet steps, the energy balance error).  The exact solver stops by itself at about 0.22 s
+(chatter), the lattice at the first pinch (about 0.6 s).
+
+    python bench/bench_lattice.py [--repeat N]
+"""
+import argparse
+import time
+
+from _timing import best
+
+from ultradrill_cli import drilling
+from ultradrill_cli.config import load_config
+
+
+def _run(ms: float, *sets):
+    cfg = load_config(None, ["simulation.impact.sample_window=0.1 ms",
+                             f"simulation.impact.duration={ms} ms", *sets])[0]
+    return drilling.solve_impact(cfg)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="calls per timing (best is kept)")
+    args, _ = ap.parse_known_args(argv if argv is not None else [])
+    exact = ["stem.model=elastic"]
+    lattice = [*exact, "simulation.impact.stem_solver=lattice"]
+    t0 = time.perf_counter()
+    _run(1.0), _run(1.0, *exact), _run(1.0, *lattice)
+    print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
+    print("prototype on granite (default config): rigid stem, elastic stem exact and lattice")
+    for ms in (20.0, 200.0, 2000.0):
+        rig, t_r = best(lambda ms=ms: _run(ms), args.repeat)
+        lat, t_l = best(lambda ms=ms: _run(ms, *lattice), max(1, args.repeat // 3))
+        s = lat.summary()
+        line = (f"  {ms:6.0f} ms: rigid {len(rig.t)} events {t_r:.4f} s; lattice "
+                f"{s['simulated_time_s'] * 1e3:.0f} ms simulated, {len(lat.t)} events, "
+                f"{t_l:.3f} s (lattice / rigid {t_l / t_r:.0f}x; steps {s['lattice_steps']}, "
+                f"quiet {s['quiet_steps']}, balance error {s['energy_balance_error']:.2g})")
+        if ms <= 200.0:
+            ex, t_e = best(lambda ms=ms: _run(ms, *exact), 1)
+            line += (f"; exact {ex.summary()['simulated_time_s'] * 1e3:.0f} ms simulated, "
+                     f"{len(ex.t)} events, {t_e:.3f} s (exact / lattice {t_e / t_l:.1f}x)")
+        print(line)
+
+
+if __name__ == "__main__":
+    main(__import__("sys").argv[1:])

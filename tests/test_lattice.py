@@ -1,0 +1,158 @@
+"""The elastic stem on the characteristic lattice (docs/model.md 5.7.4): against the exact rod
+solver (an independent representation: Chebyshev pieces, window by window) and closed forms;
+its convergence with the cells, its energy ledger, the quiet jump's booking, compiled and
+uncompiled paths, and ``udrill impact --set simulation.impact.stem_solver=lattice``."""
+
+from __future__ import annotations
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from ultradrill_cli import drilling
+from ultradrill_cli import lattice as L
+from ultradrill_cli import rod as R
+from ultradrill_cli.cli import app
+from ultradrill_cli.config import load_config
+from ultradrill_cli.jit import compiling
+
+STEEL = R.Rod(length=0.1, area=math.pi * 3e-3 ** 2, density=7850.0, youngs_modulus=2.0e11)
+Z, TAU = STEEL.impedance, STEEL.transit_time
+K1, K2, FC = 4.0e7, 3.56e8, 3934.0
+F0 = 6.0
+runner = CliRunner()
+
+
+def blow(v0=6.0, damping=315.0, threshold=FC, transits=60, gravity=0.0, force=F0, **kw):
+    top = R.Top(kind="mass", mass=0.005, velocity=v0, force=force, gravity=gravity)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=threshold, removal=True, damping=damping)
+    return R.RodParams(STEEL, top, foot, preload=force, duration=transits * TAU, **kw)
+
+
+def first(res, where, kind):
+    """(time, row) of the first ``where`` event of ``kind``."""
+    ev = res.event_rows
+    i = np.flatnonzero((ev[:, R.V_WHERE] == where) & (ev[:, R.V_KIND] == kind))[0]
+    return ev[i, R.V_T], ev[i]
+
+
+def figures(res):
+    t_sep, sep = first(res, R.WHERE_TOP, R.EV_SEPARATION)
+    t_rel, rel = first(res, R.WHERE_FOOT, R.EV_RELEASE)
+    return {"separation_s": t_sep, "rebound_m_s": sep[R.V_MASS_V], "release_s": t_rel,
+            "peak_n": rel[R.V_PEAK], "advance_m": rel[R.V_SURFACE]}
+
+
+def test_saint_venant_until_the_first_reflection():
+    """A mass striking the preloaded stem: until the wave's round trip the block-top force is
+    Z v0 exp(-Z t / m) (M63), which the lattice solves in closed form on each step (the wave
+    arriving from below is the static preload): equal to rounding at every sample."""
+    cells = 32
+    p = blow(transits=3, sample_dt=TAU / cells)
+    res = L.solve(p, cells=cells, quiet=0.0)
+    t, force = res.samples["t"], res.samples["top_N"]
+    early = t < 2 * TAU * (1 - 1e-9)
+    assert early.sum() == 2 * cells - 1
+    exact = Z * 6.0 * np.exp(-Z * t[early] / 0.005)
+    assert np.max(np.abs(force[early] - exact)) < 1e-10 * Z * 6.0
+
+
+def test_a_blow_converges_to_the_exact_solver_at_second_order():
+    """One blow on granite's law (crushing, removal, the foot radiating): the block's rebound
+    and separation, the rock's peak force, the release and the depth removed converge to the
+    exact rod solver's as the cells double, by about 4x per doubling (the fronts the block and
+    the rock send are carried sharp, split inside their step)."""
+    exact = figures(R.solve(blow()))
+    errs = {}
+    for cells in (16, 32, 64, 128):
+        f = figures(L.solve(blow(), cells=cells, quiet=0.0))
+        errs[cells] = {k: abs(f[k] - exact[k]) / abs(exact[k]) for k in exact}
+    # the separation at the first reflection: the lattice's transport is exact
+    assert errs[32]["separation_s"] < 1e-12 and errs[32]["rebound_m_s"] < 1e-10
+    for key in ("peak_n", "release_s", "advance_m"):
+        for c in (32, 64):
+            assert errs[2 * c][key] < errs[c][key] / 2.8, (key, c, errs)
+    assert errs[32]["peak_n"] < 1.5e-3 and errs[128]["peak_n"] < 1.5e-4
+    assert errs[128]["advance_m"] < 1e-3
+
+
+def test_the_energy_ledger_converges():
+    """The lattice does not conserve energy exactly: what each end sends is a step's straight
+    line through its exact values. The ledger's error (of the block's energy) falls at second
+    order with the cells."""
+    e_block = 0.5 * 0.005 * 6.0 ** 2
+    drift = {}
+    for cells in (32, 128):
+        res = L.solve(blow(), cells=cells, quiet=0.0)
+        tot = res.ledger["total_energy"]
+        drift[cells] = float(np.max(np.abs(tot - tot[0]))) / e_block
+    assert drift[32] < 1e-2
+    assert drift[128] < drift[32] / 10
+
+
+def test_the_quiet_jump_books_what_it_removes():
+    """A slow block on a stem pressed on the rock (200 N, an elastic rock, radiation): once
+    the waves have decayed below ``quiet`` the rod is set static and skipped; the energy this
+    removes is in the ledger, small, and the run's balance with it is the run's without the
+    jump to its own discretisation error."""
+    p = blow(v0=0.5, threshold=1e9, transits=400, gravity=9.81, force=200.0)
+    on = L.solve(p, cells=32, quiet=1e-2)
+    off = L.solve(p, cells=32, quiet=0.0)
+    assert on.status == 0 and off.status == 0
+    assert on.counters["quiets"] >= 1 and on.counters["quiet_steps"] > 100 * 32
+    removed = on.ledger["quiet_removed"][-1]
+    e_block = 0.5 * 0.005 * 0.5 ** 2
+    assert 0 < abs(removed) < 1e-2 * e_block
+    for res in (on, off):
+        tot = res.ledger["total_energy"]
+        assert abs(tot[-1] - tot[0]) < 2e-2 * e_block
+    # the block rests where it rested without the jump
+    assert on.event_rows[-1, R.V_MASS_X] == pytest.approx(off.event_rows[-1, R.V_MASS_X],
+                                                          abs=1e-9)
+
+
+@pytest.mark.skipif(not compiling(), reason="needs numba")
+def test_compiled_and_uncompiled_paths_agree_event_by_event():
+    p = blow(transits=6)
+    a = L.solve(p, cells=16, quiet=0.0)
+    b = L.solve(R.RodParams(**{**p.__dict__, "kernel": "python"}), cells=16, quiet=0.0)
+    assert list(a.event_kind) == list(b.event_kind) and len(a.event_t) >= 4
+    np.testing.assert_allclose(a.event_rows, b.event_rows, rtol=1e-12, atol=1e-18)
+
+
+def test_the_chain_on_the_lattice_matches_the_exact_chain_at_first():
+    """``udrill impact`` on the default chain: the lattice's events agree with the exact
+    solver's through the first blow (the block's landing to the foot's release), to a step."""
+    sets = ["stem.model=elastic", "simulation.impact.duration=2.4 ms",
+            "simulation.impact.sample_dt=0"]
+    ex = drilling.solve_impact(load_config(None, sets)[0])
+    la = drilling.solve_impact(load_config(None, [*sets,
+                                                  "simulation.impact.stem_solver=lattice"])[0])
+    assert la.status == 0 and la.summary()["stem_solver"] == "lattice"
+    n = min(len(ex.t), 6)
+    assert n >= 4 and list(la.kind[:n]) == list(ex.kind[:n])
+    dt = la.figures["lattice_step_s"]
+    assert la.t[0] == pytest.approx(ex.t[0], rel=1e-13)          # the horn: no rod yet
+    assert np.max(np.abs(la.t[:n] - ex.t[:n])) < dt
+
+
+def test_cli_runs_the_lattice_and_refuses_what_it_does_not_take(tmp_path):
+    out = tmp_path / "lat.h5"
+    r = runner.invoke(app, ["impact", "--set", "stem.model=elastic", "--set",
+                            "simulation.impact.stem_solver=lattice", "--set",
+                            "simulation.impact.duration=20 ms", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    with h5py.File(out) as h:
+        g = h["impact"]                     # summary figures: units in their names
+        assert g.attrs["stem_solver"] == "lattice"
+        assert g.attrs["lattice_step_s"] == pytest.approx(TAU / 32, rel=0.05)
+        assert g.attrs["lattice_steps"] > 0 and "quiet_removed_j" in g.attrs
+        assert g["rock_force"].attrs["units"] == "N"
+    bad = runner.invoke(app, ["impact", "--set", "stem.model=elastic", "--set",
+                              "simulation.impact.stem_solver=lattice", "--set",
+                              "simulation.impact.contact_stiffness=1e9", "--no-save"])
+    assert bad.exit_code == 2
+    assert "simulation.impact.contact_stiffness" in bad.output and "Traceback" not in bad.output

@@ -1,0 +1,718 @@
+"""The elastic stem on a characteristic lattice: the rod solver's ends, a fast transport.
+
+``docs/model.md`` 5.7.4.  The exact rod solver (:mod:`ultradrill_cli.rod`) represents the
+waves as Chebyshev pieces and advances them window by window from Python: its cost is that of
+every transit of every wave, hundreds of microseconds each, far too slow for the 16 s of a
+drill evaluation.  This solver is the same model on a *characteristic lattice*:
+
+* the rod is cut into ``cells`` equal parts; the time step is ``dt = tau / cells``, so that a
+  wave leaving one end at a grid time arrives at the other exactly ``cells`` steps later.  The
+  waves sent by each end are kept as their values at the grid times (ring buffers) and read
+  back as the straight line between two grid values: inside the rod nothing is approximated
+  but this interpolation;
+* at each end, on each step, the end's law with the arriving wave a straight line is a linear
+  ODE of order 0 or 1 solved in closed form (``y' = -lam y + alpha + beta s``); events (the
+  block landing and leaving, the horn, the rock's branches, the foot leaving and touching) are
+  roots of those closed forms, found by sampling the step at its middle and end and bisecting;
+  the state after an event is the rod solver's own (:func:`rod._top_event`,
+  :func:`rod._foot_event`, the same functions), and so are the horn, the free body and the
+  riding block (:func:`rod._horn_face`, :func:`rod._body`);
+* *quiet* phases are jumped: while the foot rests on the rock's elastic line, the block is off
+  the top and every wave in the rod is within ``quiet`` (of the force scale) of the static
+  state, the rod is set to that state exactly (the energy this removes is booked,
+  ``quiet_removed``) and only the block and the body are followed, in closed form, until the
+  block comes back to the top.
+
+The discretisation converges to the exact solver as ``cells`` grows (tests/test_lattice.py:
+a blow's peak force, contact time and rebound, first order where a wave front is cut by a step,
+second order on smooth waves); ``quiet`` -> 0 turns the jump off.  What the lattice adds to
+the chain: a horn striking the block *on* the stem's top is eq. 11 (or 14, body free) on the
+block, whose contact with the top then carries the velocity jump into the rod as a wave (the
+exact solver stops there as a pinch); the block held between face and top (it would strike the
+face again within ``zeno_time``) is still a pinch, and stops the run.
+
+SI units, positions and velocities down the rod (the rod solver's conventions, (M60)):
+``N = f + g``, ``v = (f - g) / Z``, ``f`` sent down by the top, ``g`` up by the foot.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import rod as R
+from .jit import njit
+from .rock import envelope_force
+from .rod import (
+    E_BODY_A,
+    E_BODY_M,
+    E_DAMP,
+    E_F0,
+    E_FC,
+    E_GRAV,
+    E_HAMP,
+    E_HORN,
+    E_HPH,
+    E_HW,
+    E_K1,
+    E_K2,
+    E_MASS,
+    EV_CONTACT,
+    EV_CRUSH,
+    EV_HORN,
+    EV_HORN_RELEASE,
+    EV_PINCH,
+    EV_RELEASE,
+    EV_SEPARATION,
+    EV_UNLOAD,
+    PH_CONTACT,
+    PH_FREE,
+    PH_K1,
+    PH_K2,
+    PH_ON_HORN,
+    S_BODY_V,
+    S_BODY_X,
+    S_DMAX,
+    S_DR,
+    S_HORN_WORK,
+    S_MASS_V,
+    S_MASS_X,
+    S_N,
+    S_PEAK,
+    S_PHASE,
+    S_RADIATED,
+    S_RELAX_N,
+    S_RELAX_T,
+    S_SURFACE,
+    S_VEL,
+    S_W,
+    V_KIND,
+    V_T,
+    V_TOP_MASS_V,
+    V_TOP_MASS_X,
+    V_TOP_VEL,
+    V_TOP_W,
+    V_VALUE,
+    V_WHERE,
+    WHERE_FOOT,
+    WHERE_TOP,
+    _body,
+    _event_state,
+    _foot_event,
+    _horn_face,
+    _room,
+    _top_event,
+)
+
+# quantities of an end at a local time (a small array)
+Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1 = range(8)
+Q_SIZE = 8
+
+W_V0, W_VA, W_VB, W_V1, W_SJ = range(5)
+"""A step's wave, as sent or arriving: the line from ``W_V0`` (at its start) to ``W_VA`` on
+``[0, W_SJ)``, then from ``W_VB`` to ``W_V1`` (at its end) on ``[W_SJ, dt]``: the split is
+the first event inside the step (``W_SJ = dt``, ``W_VA = W_VB = W_V1``: none), so that a front
+the block or the rock sends is carried sharp, not spread over a step."""
+W_SIZE = 5
+
+# the kernel's context: in and out
+(X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
+ X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD) = range(12)
+X_SIZE = 12
+
+LAT_OK, LAT_CHATTER, LAT_PINCH, LAT_EVENTS = 0, 2, 5, 3
+"""The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
+
+BISECTIONS = 60
+SAMPLE_COLUMNS = 5
+"""A sample row: time, top displacement, block position, foot force, block-top force."""
+
+
+@njit
+def _expo(y0, lam, alpha, beta, s):
+    """``(y(s), int_0^s y)`` of ``y' = -lam y + alpha + beta s``, ``y(0) = y0`` (lam > 0)."""
+    p1 = beta / lam
+    p0 = (alpha - p1) / lam
+    e = math.exp(-lam * s)
+    return p0 + p1 * s + (y0 - p0) * e, p0 * s + 0.5 * p1 * s * s - (y0 - p0) * math.expm1(
+        -lam * s) / lam
+
+
+@njit
+def _top_at(ep, st, z, a0, a1, s, t0, q):
+    """The top at local time ``s`` of a stretch starting at ``t0`` in state ``st``, the wave
+    arriving from below ``a0 + a1 s``; returns the kinds of its two event functions (-1:
+    none), ``q[Q_G0]``, ``q[Q_G1]`` (each fires falling below 0)."""
+    f0, g = ep[E_F0], ep[E_GRAV]
+    a = a0 + a1 * s
+    t = t0 + s
+    ph = st[S_PHASE]
+    k0, k1 = -1, -1
+    if ph == PH_CONTACT:
+        m = ep[E_MASS]
+        lam = z / m
+        v, x = _expo(st[S_MASS_V], lam, (f0 - 2.0 * a0) / m + g, -2.0 * a1 / m, s)
+        x += st[S_MASS_X]
+        q[Q_N] = z * v + 2.0 * a - f0
+        q[Q_VEL], q[Q_W], q[Q_MV], q[Q_MX] = v, x, v, x
+        q[Q_OUT] = z * v + a
+        q[Q_G0] = q[Q_N]
+        k0 = EV_SEPARATION
+        if not math.isinf(ep[E_HORN]):
+            # the horn striking the block on the top (eq. 11 on the block, the top follows)
+            q[Q_G1] = x - _horn_face(ep, st, s, t)
+            k1 = EV_HORN
+        return k0, k1
+    q[Q_N] = 0.0
+    q[Q_OUT] = f0 - a
+    q[Q_VEL] = (f0 - 2.0 * a) / z
+    q[Q_W] = st[S_W] + ((f0 - 2.0 * a0) * s - a1 * s * s) / z
+    if ph == PH_ON_HORN:
+        wt = ep[E_HW] * t + ep[E_HPH]
+        bx, bv = _body(ep, st, s, t)
+        q[Q_MX] = _horn_face(ep, st, s, t)
+        q[Q_MV] = bv + ep[E_HAMP] * ep[E_HW] * math.sin(wt)
+        q[Q_G0] = q[Q_W] - q[Q_MX]
+        k0 = EV_PINCH
+        mb, m = ep[E_BODY_M], ep[E_MASS]
+        kk = m / (mb + m) if mb > 0.0 else 0.0
+        c = (mb * ep[E_BODY_A] + m * g) / (mb + m) if mb > 0.0 else 0.0
+        q[Q_G1] = c + (1.0 - kk) * ep[E_HAMP] * ep[E_HW] ** 2 * math.cos(wt) - g
+        k1 = EV_HORN_RELEASE
+        return k0, k1
+    q[Q_MV] = st[S_MASS_V] + g * s
+    q[Q_MX] = st[S_MASS_X] + st[S_MASS_V] * s + 0.5 * g * s * s
+    q[Q_G0] = q[Q_W] - q[Q_MX]
+    k0 = EV_CONTACT
+    if not math.isinf(ep[E_HORN]):
+        q[Q_G1] = q[Q_MX] - _horn_face(ep, st, s, t)
+        k1 = EV_HORN
+    return k0, k1
+
+
+@njit
+def _foot_at(ep, st, z, d0, d1, s, t0, q):
+    """The foot (rock, threshold law with removal, dashpot ``E_DAMP``) at local time ``s``,
+    the wave arriving from above ``d0 + d1 s``; as :func:`_top_at`."""
+    d = d0 + d1 * s
+    c = ep[E_DAMP]
+    k1r, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
+    ph = st[S_PHASE]
+    if ph == PH_FREE:
+        q[Q_N] = 0.0
+        q[Q_VEL] = 2.0 * d / z
+        q[Q_W] = st[S_W] + 2.0 * (d0 * s + 0.5 * d1 * s * s) / z
+        q[Q_OUT] = -d
+        gap = st[S_SURFACE] + st[S_DR] - q[Q_W]
+        if c > 0.0:
+            gap += (st[S_RELAX_N] / k2) * math.exp(-(k2 / c) * (t0 + s - st[S_RELAX_T]))
+        q[Q_G0] = gap
+        return EV_CONTACT, -1
+    zc = z + c
+    if ph == PH_K1:
+        n0 = st[S_N] if c == 0.0 else k1r * (st[S_W] - st[S_SURFACE] - f_c / k2 + f_c / k1r)
+        n = _expo(n0, k1r / zc, 2.0 * k1r / zc * d0, 2.0 * k1r / zc * d1, s)[0]
+        q[Q_W] = st[S_SURFACE] + (f_c / k2 - f_c / k1r + n / k1r)
+        q[Q_G0] = 2.0 * d - n
+        k0, k1 = EV_UNLOAD, -1
+    else:
+        n0 = st[S_N] if c == 0.0 else k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
+        n = _expo(n0, k2 / zc, 2.0 * k2 / zc * d0, 2.0 * k2 / zc * d1, s)[0]
+        q[Q_W] = st[S_SURFACE] + (st[S_DR] + n / k2)
+        q[Q_G1] = envelope_force(max(st[S_DMAX], f_c / k2), k1r, k2, f_c) - n
+        k0, k1 = EV_RELEASE, EV_CRUSH
+    vel = (2.0 * d - n) / zc
+    q[Q_VEL] = vel
+    q[Q_N] = n + c * vel
+    q[Q_OUT] = q[Q_N] - d
+    if k0 == EV_RELEASE:
+        q[Q_G0] = q[Q_N]
+    return k0, k1
+
+
+@njit
+def _at(where, ep, st, z, a0, a1, s, t0, q):
+    if where == WHERE_TOP:
+        return _top_at(ep, st, z, a0, a1, s, t0, q)
+    return _foot_at(ep, st, z, a0, a1, s, t0, q)
+
+
+@njit
+def _commit(where, ep, st, q, s, t0, q0, qm, cx):
+    """The end's state moved to local time ``s`` (its quantities ``q`` there; ``q0``, ``qm`` at
+    0 and ``s / 2``, for the foot's integrals by Simpson's rule)."""
+    if where == WHERE_TOP:
+        if st[S_PHASE] == PH_ON_HORN:
+            m, g = ep[E_MASS], ep[E_GRAV]
+            st[S_HORN_WORK] += (0.5 * m * q[Q_MV] ** 2 - m * g * q[Q_MX]
+                                - 0.5 * m * st[S_MASS_V] ** 2 + m * g * st[S_MASS_X])
+        if ep[E_BODY_M] > 0.0:
+            b_end, v_end = _body(ep, st, s, t0 + s)
+            if st[S_PHASE] == PH_ON_HORN:
+                mb, ab = ep[E_BODY_M], ep[E_BODY_A]
+                st[S_HORN_WORK] += (0.5 * mb * (v_end ** 2 - st[S_BODY_V] ** 2)
+                                    - mb * ab * (b_end - st[S_BODY_X]))
+            st[S_BODY_X], st[S_BODY_V] = b_end, v_end
+        st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
+    elif st[S_PHASE] != PH_FREE:
+        st[S_PEAK] = max(st[S_PEAK], q[Q_N], qm[Q_N])
+        # the dashpot's work c int v^2 and the force's impulse (Simpson)
+        st[S_RADIATED] += ep[E_DAMP] * s / 6.0 * (q0[Q_VEL] ** 2 + 4.0 * qm[Q_VEL] ** 2
+                                                  + q[Q_VEL] ** 2)
+        cx[X_IMPULSE] += s / 6.0 * (q0[Q_N] + 4.0 * qm[Q_N] + q[Q_N])
+    st[S_N], st[S_VEL], st[S_W] = q[Q_N], q[Q_VEL], q[Q_W]
+
+
+@njit
+def _tiny(kind, tiny_f, tiny_w):
+    if kind == EV_CONTACT or kind == EV_HORN or kind == EV_PINCH:
+        return tiny_w
+    return tiny_f
+
+
+@njit
+def _outside(k0, k1, q, tiny_f, tiny_w):
+    """``(0, kind)`` for the first of the forces in ``q`` (the events of a force crossing 0
+    or the threshold: they jump with an arriving front) already below ``-tiny``, ``(-1, -1)``
+    if none.  The gaps are continuous: theirs is never taken at the start."""
+    if _jumps(k0) and q[Q_G0] < -_tiny(k0, tiny_f, tiny_w):
+        return 0.0, k0
+    if _jumps(k1) and q[Q_G1] < -_tiny(k1, tiny_f, tiny_w):
+        return 0.0, k1
+    return -1.0, -1
+
+
+@njit
+def _jumps(kind):
+    return (kind == EV_SEPARATION or kind == EV_RELEASE or kind == EV_CRUSH
+            or kind == EV_UNLOAD)
+
+
+@njit
+def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
+    """The first event on ``(0, h]``: ``(local time, kind)``, ``(-1, -1)`` if none (``q`` then
+    holds the end's quantities at ``h``, ``qm`` at ``h / 2`` for an even ``n_samp``).  The
+    event functions are sampled at ``n_samp`` equal steps and bisected on the first sample
+    below ``-tiny`` (a dip between samples is missed: not certified, as the rod solver's)."""
+    lo = 0.0
+    for j in range(1, n_samp + 1):
+        s = h * j / n_samp
+        k0, k1 = _at(where, ep, st, z, a0, a1, s, t0, q)
+        v0, v1 = q[Q_G0], q[Q_G1]
+        f0 = k0 >= 0 and v0 < -_tiny(k0, tiny_f, tiny_w)
+        f1 = k1 >= 0 and v1 < -_tiny(k1, tiny_f, tiny_w)
+        if f0 or f1:
+            best, kind = -1.0, -1
+            for e in range(2):
+                if (e == 0 and not f0) or (e == 1 and not f1):
+                    continue
+                ke = k0 if e == 0 else k1
+                tiny = _tiny(ke, tiny_f, tiny_w)
+                a, b = lo, s
+                for _ in range(BISECTIONS):
+                    mid = 0.5 * (a + b)
+                    if mid <= a or mid >= b:
+                        break
+                    _at(where, ep, st, z, a0, a1, mid, t0, q)
+                    if q[Q_G0 + e] < -tiny:
+                        b = mid
+                    else:
+                        a = mid
+                if best < 0.0 or b < best:
+                    best, kind = b, ke
+            return best, kind
+        if 2 * j == n_samp:
+            qm[Q_N], qm[Q_VEL] = q[Q_N], q[Q_VEL]
+        lo = s
+    return -1.0, -1
+
+
+@njit
+def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, events, n_ev,
+             n_samp, dep):
+    """One end over ``[t + s_from, t + s_to]``, the arriving wave the line from ``a_start`` to
+    ``a_end``: ``(code, wave sent at the end, events, n_ev)``; the first discontinuity of the
+    sent wave (an event) into ``dep`` unless it has one."""
+    h = s_to - s_from
+    a1 = (a_end - a_start) / h if h > 0.0 else 0.0
+    s = 0.0
+    same = 0
+    k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
+    if s_from == 0.0:
+        dep[W_V0] = q0[Q_OUT]
+    while True:
+        rem = h - s
+        a0 = a_start + a1 * s
+        # an event function already below its tolerance (a front arriving): at this instant
+        r, kind = _outside(k0, k1, q0, cx[X_TINY_F], cx[X_TINY_W])
+        if kind < 0:
+            r, kind = _fires(where, ep, st, z, a0, a1, rem, t + s_from + s, q, qm,
+                             cx[X_TINY_F], cx[X_TINY_W], n_samp)
+        if kind < 0:
+            if n_samp % 2 == 1:     # no middle sample: the integrals by trapezoids
+                qm[Q_N], qm[Q_VEL] = 0.5 * (q0[Q_N] + q[Q_N]), 0.5 * (q0[Q_VEL] + q[Q_VEL])
+            _commit(where, ep, st, q, rem, t + s_from + s, q0, qm, cx)
+            return LAT_OK, q[Q_OUT], events, n_ev
+        _at(where, ep, st, z, a0, a1, 0.5 * r, t + s_from + s, qm)
+        _at(where, ep, st, z, a0, a1, r, t + s_from + s, q)
+        _commit(where, ep, st, q, r, t + s_from + s, q0, qm, cx)
+        if s + r == s:
+            same += 1
+            if same > 8:
+                return LAT_CHATTER, q[Q_OUT], events, n_ev
+        else:
+            same = 0
+        s += r
+        te = t + s_from + s
+        events = _room(events, n_ev)
+        events[n_ev, V_T], events[n_ev, V_WHERE] = te, where
+        events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
+        n_ev += 1
+        contact_before = st[S_PHASE] == PH_CONTACT
+        if where == WHERE_TOP:
+            _top_event(ep, st, kind, te)
+        else:
+            _foot_event(ep, st, kind, te)
+        _event_state(events, n_ev - 1, st)
+        if where == WHERE_TOP:
+            events[n_ev - 1, V_TOP_W], events[n_ev - 1, V_TOP_VEL] = st[S_W], st[S_VEL]
+            events[n_ev - 1, V_TOP_MASS_V] = st[S_MASS_V]
+            events[n_ev - 1, V_TOP_MASS_X] = st[S_MASS_X]
+        if kind == EV_PINCH or (contact_before and (st[S_PHASE] == PH_ON_HORN or (
+                kind == EV_HORN and same >= 2))):
+            # the block held between the face and the top (it would strike the face again at
+            # once, or within zeno_time): the pinch, which stops the run
+            return LAT_PINCH, q[Q_OUT], events, n_ev
+        # the law after the event, at its instant
+        k0, k1 = _at(where, ep, st, z, a_start + a1 * s, a1, 0.0, te, q0)
+        if dep[W_SJ] < 0.0:
+            dep[W_VA], dep[W_VB], dep[W_SJ] = q[Q_OUT], q0[Q_OUT], s_from + s
+        elif dep[W_SJ] == s_from + s:   # at the split's own instant: the wave after both
+            dep[W_VB] = q0[Q_OUT]
+        if s >= h:
+            return LAT_OK, q0[Q_OUT], events, n_ev
+
+
+@njit
+def _end_step(where, ep, st, z, arr, t, h, q, q0, qm, cx, events, n_ev, n_samp, dep):
+    """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's wave: two
+    lines, split at ``arr[W_SJ]``); the wave it sends into ``dep`` (the same form, split at its
+    first discontinuity): ``(code, events, n_ev)``."""
+    dep[W_SJ] = -1.0
+    sj = arr[W_SJ]
+    if 0.0 < sj < h:
+        code, out_a, events, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0,
+                                             sj, q, q0, qm, cx, events, n_ev, n_samp, dep)
+        if code != LAT_OK:
+            return code, events, n_ev
+        if dep[W_SJ] < 0.0:     # the arriving wave's split: the sent one's too
+            _at(where, ep, st, z, arr[W_VB], 0.0, 0.0, t + sj, q0)
+            dep[W_VA], dep[W_VB], dep[W_SJ] = out_a, q0[Q_OUT], sj
+        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, sj, h,
+                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
+    elif sj <= 0.0:
+        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, 0.0, h,
+                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
+    else:
+        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0, h,
+                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
+    dep[W_V1] = out_b
+    if dep[W_SJ] < 0.0:
+        dep[W_VA], dep[W_VB], dep[W_SJ] = out_b, out_b, h
+    return code, events, n_ev
+
+
+@njit
+def _quiet(down, up, half):
+    """The largest deviation of the waves in the rod from the static state (``f = g = half``:
+    ``N = 2 half`` everywhere, ``v = 0``)."""
+    dev = 0.0
+    for i in range(down.shape[0]):
+        for c in range(4):
+            dev = max(dev, abs(down[i, c] - half), abs(up[i, c] - half))
+    return dev
+
+
+@njit
+def _line_square(a, b, length):
+    """``int_0^length`` of the square of the line from ``a`` to ``b``."""
+    return length * (a * a + a * b + b * b) / 3.0
+
+
+@njit
+def rod_energy(down, up, k, n, z, dt):
+    """The waves' energy (J, (M66)), ``int (f^2 + g^2) / Z`` over the last ``tau`` sent (the
+    steps ``k - n .. k - 1``, each its two lines, exactly)."""
+    m = n + 1
+    e = 0.0
+    for j in range(n):
+        i = (k - n + j) % m
+        for w in (down, up):
+            sj = min(max(w[i, W_SJ], 0.0), dt)
+            e += _line_square(w[i, W_V0], w[i, W_VA], sj) + _line_square(w[i, W_VB],
+                                                                        w[i, W_V1], dt - sj)
+    return e / z
+
+
+@njit
+def _sample(samples, n_smp, t, st_top, st_foot):
+    samples = _room(samples, n_smp)
+    samples[n_smp, 0], samples[n_smp, 1] = t, st_top[S_W]
+    samples[n_smp, 2], samples[n_smp, 3] = st_top[S_MASS_X], st_foot[S_N]
+    samples[n_smp, 4] = st_top[S_N] if st_top[S_PHASE] == PH_CONTACT else 0.0
+    return samples, n_smp + 1
+
+
+@njit
+def _static(down, up, half, dt):
+    for i in range(down.shape[0]):
+        for c in range(4):
+            down[i, c] = half
+            up[i, c] = half
+        down[i, W_SJ] = dt
+        up[i, W_SJ] = dt
+
+
+@njit
+def _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, half, cx):
+    """The quiet rod set to its static state exactly; returns the energy this removed (J)."""
+    k2, f0 = ep_foot[E_K2], ep_top[E_F0]
+    spring = st_foot[S_N] - ep_foot[E_DAMP] * st_foot[S_VEL]
+    before = (rod_energy(down, up, k, n, z, dt) + spring * spring / (2.0 * k2)
+              - f0 * st_top[S_W])
+    x_before = st_top[S_MASS_X]
+    _static(down, up, half, dt)
+    st_foot[S_N], st_foot[S_VEL] = 2.0 * half, 0.0
+    st_foot[S_W] = st_foot[S_SURFACE] + st_foot[S_DR] + 2.0 * half / k2
+    # the top where the static rod puts it: from the start (the preload p0, the top at 0 and
+    # the foot at p0 / k2) the rod is shorter by (N - p0) tau / Z
+    p0 = cx[X_PRELOAD]
+    st_top[S_W] = st_foot[S_W] - p0 / k2 + (2.0 * half - p0) * n * dt / z
+    if st_top[S_PHASE] == PH_CONTACT:
+        st_top[S_MASS_X] = st_top[S_W]
+    st_top[S_VEL] = 0.0
+    if st_top[S_PHASE] == PH_CONTACT:       # the block at rest on the top
+        m = ep_top[E_MASS]
+        before += 0.5 * m * st_top[S_MASS_V] ** 2 - m * ep_top[E_GRAV] * x_before
+        st_top[S_MASS_V] = 0.0
+        st_top[S_N] = m * ep_top[E_GRAV]
+        after_block = -m * ep_top[E_GRAV] * st_top[S_MASS_X]
+    else:
+        after_block = 0.0
+    after = (rod_energy(down, up, k, n, z, dt) + (2.0 * half) ** 2 / (2.0 * k2) - f0 * st_top[S_W]
+             + after_block)
+    return before - after
+
+
+@njit
+def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
+        samples, n_smp, budget):
+    """Steps ``k0 .. k_end - 1`` of the lattice (``n`` cells, step ``dt``), at most about
+    ``budget`` of them: returns ``(k, events, n_ev, samples, n_smp)``; ``cx[X_STATUS]`` is set
+    when the run stops (:data:`rod.MESSAGES` codes)."""
+    q, q0, qm = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(Q_SIZE)
+    saved = np.zeros(st_top.shape[0])
+    dep_top, dep_foot, still = np.zeros(W_SIZE), np.zeros(W_SIZE), np.zeros(W_SIZE)
+    m = n + 1
+    every = int(cx[X_SAMPLE_EVERY])
+    k = k0
+    done = 0
+    check = 0
+    while k < k_end and done < budget:
+        if cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2:
+            check = n
+            # the static load: the top's force, and the block's weight when it rests on it
+            on_top = st_top[S_PHASE] == PH_CONTACT
+            half = 0.5 * (ep_top[E_F0] + (ep_top[E_MASS] * ep_top[E_GRAV] if on_top else 0.0))
+            if (_quiet(down, up, half) <= cx[X_QUIET]
+                    and max(abs(st_top[S_VEL]), abs(st_top[S_MASS_V]) if on_top else 0.0)
+                    * z <= cx[X_QUIET]):
+                cx[X_QUIET_REMOVED] += _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n,
+                                             z, dt, half, cx)
+                cx[X_QUIETS] += 1.0
+                # the block and the body alone, a transit at a time, the rod static, until
+                # the block comes back to the top (the lattice takes that transit)
+                while k < k_end and done < budget:
+                    mk = min(n, k_end - k)
+                    if every > 0 and k * dt < cx[X_SAMPLE_UNTIL]:
+                        mk = min(mk, every - k % every)
+                    t = k * dt
+                    saved[:] = st_top
+                    n_before = n_ev
+                    still[W_V0], still[W_VA], still[W_VB], still[W_V1] = half, half, half, half
+                    still[W_SJ] = mk * dt
+                    code, events, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
+                                                   mk * dt, q, q0, qm, cx, events, n_ev, 16,
+                                                   dep_top)
+                    if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
+                            on_top and n_ev > n_before):
+                        st_top[:] = saved
+                        n_ev = n_before
+                        check = mk
+                        break
+                    k += mk
+                    done += 1
+                    cx[X_QUIET_STEPS] += mk
+                    if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
+                        samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
+                if k >= k_end or done >= budget:
+                    break
+        check -= 1
+        t = k * dt
+        arrive = (k - n) % m
+        code, events, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
+                                       qm, cx, events, n_ev, 1, dep_top)
+        if code != LAT_OK:
+            cx[X_STATUS] = code
+            return k, events, n_ev, samples, n_smp
+        n_top = n_ev
+        code, events, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
+                                       q0, qm, cx, events, n_ev, 1, dep_foot)
+        for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
+            events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]
+            events[i, V_TOP_MASS_V] = st_top[S_MASS_V]
+            events[i, V_TOP_MASS_X] = st_top[S_MASS_X]
+        if code != LAT_OK:
+            cx[X_STATUS] = code
+            return k, events, n_ev, samples, n_smp
+        down[k % m, :] = dep_top
+        up[k % m, :] = dep_foot
+        k += 1
+        done += 1
+        cx[X_STEPS] += 1.0
+        if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
+            samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
+    return k, events, n_ev, samples, n_smp
+
+# ---------------------------------------------------------------------------------------------
+# The driver
+
+CHUNK = 200_000
+"""Steps per call of the kernel: the driver checks the wall time and reports progress
+between calls."""
+
+
+def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
+          progress=None) -> R.RodResult:
+    """The run of ``p`` (the rod solver's parameters: its rod, ends and limits) on the lattice
+    of ``cells`` cells (``dt = tau / cells``), the quiet rod jumped when its waves are within
+    ``quiet`` times the force scale of the static state (0: never).
+
+    Returns a :class:`rod.RodResult` (no pieces; the ledger at the start, at each of ``marks``
+    (s) and at the end, with ``quiet_removed``, the energy the quiet jumps took out, in its
+    balance; counters ``steps``, ``quiet_steps``, ``quiets``).  Ends: a ``mass`` top in direct
+    contact (or its block in flight, a vibrating horn and a free body), a ``rock`` foot.
+    ``p.kernel = "python"`` runs the same functions uncompiled."""
+    rod, top, foot = p.rod, p.top, p.foot
+    if top.kind != "mass" or not math.isinf(top.contact_stiffness) or top.history:
+        raise ValueError("lattice: a mass top in direct contact (contact_stiffness inf)")
+    if foot.kind != "rock":
+        raise ValueError(f"lattice: a rock foot, not {foot.kind!r}")
+    if not (int(cells) == cells and cells >= 2):
+        raise ValueError(f"lattice: cells must be an integer >= 2, got {cells!r}")
+    if not (quiet >= 0.0 and math.isfinite(quiet)):
+        raise ValueError(f"lattice: quiet must be finite and >= 0, got {quiet!r}")
+    cells = int(cells)
+    kern = R._kernel(run, p.kernel)
+    energy = R._kernel(rod_energy, p.kernel)
+    z, tau = rod.impedance, rod.transit_time
+    dt = tau / cells
+    fall = 2 * abs(top.gravity) * (top.gap + (top.horn_gap if math.isfinite(top.horn_gap)
+                                              else 0.0))
+    horn_speed = 2 * math.pi * top.horn_amplitude * top.horn_frequency
+    scale = max(z * (math.sqrt(top.velocity ** 2 + fall) + horn_speed), abs(top.force),
+                z * abs(p.rod_velocity), abs(p.preload), 1e-300)
+    cx = np.zeros(X_SIZE)
+    cx[X_TINY_F], cx[X_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
+    cx[X_QUIET] = quiet * scale
+    cx[X_PRELOAD] = p.preload
+    every = int(round(p.sample_dt / dt)) if p.sample_dt > 0 else 0
+    cx[X_SAMPLE_EVERY] = max(every, 1) if p.sample_dt > 0 else 0
+    cx[X_SAMPLE_UNTIL] = p.sample_until
+    ep_top, ep_foot = R._end_params(top, None), R._end_params(None, foot)
+    top_st, foot_st = np.zeros(R.S_SIZE), np.zeros(R.S_SIZE)
+    top_st[R.S_PHASE], top_st[R.S_MASS_V] = R.PH_CONTACT, top.velocity
+    if top.gap > 0.0:
+        top_st[R.S_PHASE], top_st[R.S_MASS_X] = R.PH_FREE, -top.gap
+    foot_st[R.S_PHASE] = R.PH_K1 if foot.threshold == 0.0 else R.PH_K2
+    down, up = np.zeros((cells + 1, W_SIZE)), np.zeros((cells + 1, W_SIZE))
+    down[:, :4], up[:, :4] = 0.5 * (p.preload + z * p.rod_velocity), 0.5 * (p.preload - z
+                                                                          * p.rod_velocity)
+    down[:, W_SJ], up[:, W_SJ] = dt, dt
+    if p.preload != 0.0:
+        R._preload(p, foot_st)
+    events = np.zeros((64, R.V_SIZE))
+    samples = np.zeros((64 if every else 1, SAMPLE_COLUMNS))
+    n_ev = n_smp = 0
+    k_end = int(math.ceil(p.duration / dt - 1e-9))
+    stops = sorted({min(k_end, max(0, int(round(t / dt)))) for t in marks} | {k_end})
+    t_win, ledger = [], {k: [] for k in ("rod_energy", "mass_energy", "foot_elastic_energy",
+                                         "foot_work", "dissipation", "radiated", "horn_work",
+                                         "horn_loss", "quiet_removed", "total_energy")}
+
+    def record(k):
+        rod_e = float(energy(down, up, k, cells, z, dt))
+        mass_e = (0.5 * top.mass * top_st[R.S_MASS_V] ** 2 - top.mass * top.gravity
+                  * top_st[R.S_MASS_X] + top_st[R.S_HORN_LOSS] - top_st[R.S_HORN_WORK]
+                  - top.force * top_st[R.S_W]
+                  + 0.5 * top.body_mass * top_st[R.S_BODY_V] ** 2
+                  - top.body_mass * top.body_acceleration * top_st[R.S_BODY_X])
+        elastic = R._foot_elastic_energy(foot, foot_st)
+        diss = R._dissipation(foot, foot_st)
+        rad = float(foot_st[R.S_RADIATED])
+        t_win.append(k * dt)
+        for key, val in (("rod_energy", rod_e), ("mass_energy", mass_e),
+                         ("foot_elastic_energy", elastic), ("foot_work", elastic + diss + rad),
+                         ("dissipation", diss), ("radiated", rad),
+                         ("horn_work", float(top_st[R.S_HORN_WORK])),
+                         ("horn_loss", float(top_st[R.S_HORN_LOSS])),
+                         ("quiet_removed", float(cx[X_QUIET_REMOVED])),
+                         ("total_energy", rod_e + mass_e + elastic + diss + rad
+                          + float(cx[X_QUIET_REMOVED]))):
+            ledger[key].append(val)
+
+    record(0)
+    wall0 = time.perf_counter()
+    wall_note = wall0
+    status, k = 0, 0
+    for stop in stops:
+        while k < stop:
+            k, events, n_ev, samples, n_smp = kern(ep_top, ep_foot, top_st, foot_st, down, up,
+                                                   z, dt, cells, k, stop, cx, events, n_ev,
+                                                   samples, n_smp, CHUNK)
+            if cx[X_STATUS] != 0:
+                status = int(cx[X_STATUS])
+                break
+            if n_ev >= p.max_events:
+                status = 3
+                break
+            now = time.perf_counter()
+            if now - wall0 > p.max_wall_s:
+                status = 4
+                break
+            if progress is not None and now - wall_note > 0.2:
+                progress(k * dt, n_ev)
+                wall_note = now
+        record(k)
+        if status:
+            break
+    ev = events[:n_ev]
+    ev = ev[np.argsort(ev[:, R.V_T], kind="stable")]
+    smp = samples[:n_smp]
+    sample_dict = ({"t": smp[:, 0], "top_w": smp[:, 1], "mass_X": smp[:, 2],
+                    "foot_N": smp[:, 3], "top_N": smp[:, 4]} if every else {})
+    empty = R.EndPieces(np.zeros((0, 2)), (), 0, p.kernel)
+    counters = dict(pieces=0, merged=0, advance=float(foot_st[R.S_ADVANCE]),
+                    foot_impulse=float(cx[X_IMPULSE]), steps=int(cx[X_STEPS]),
+                    quiet_steps=int(cx[X_QUIET_STEPS]), quiets=int(cx[X_QUIETS]),
+                    windows=int(k // cells), cells=cells, dt=dt)
+    return R.RodResult(
+        status=status, message=R.MESSAGES[status], params=p,
+        event_t=ev[:, R.V_T].copy(),
+        event_where=np.array([("top", "foot")[int(w)] for w in ev[:, R.V_WHERE]], dtype=object),
+        event_kind=np.array([R.EVENT_NAMES[int(kk)] for kk in ev[:, R.V_KIND]], dtype=object),
+        event_value=ev[:, R.V_VALUE].copy(), event_rows=ev,
+        t_win=np.array(t_win), ledger={kk: np.array(v) for kk, v in ledger.items()},
+        top_pieces=empty, foot_pieces=empty, samples=sample_dict, counters=counters)
