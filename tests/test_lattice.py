@@ -156,3 +156,55 @@ def test_cli_runs_the_lattice_and_refuses_what_it_does_not_take(tmp_path):
                               "simulation.impact.contact_stiffness=1e9", "--no-save"])
     assert bad.exit_code == 2
     assert "simulation.impact.contact_stiffness" in bad.output and "Traceback" not in bad.output
+
+
+def test_the_pinched_phase_keeps_the_run_going():
+    """The body fixed, the block struck on the stem's top and held against the face: the
+    pinched phase (the top moving with the face) instead of a stop. At each entry the block
+    and the top take the face's velocity (the tip's vibration) to rounding; the run reaches
+    its end, and the ledger's discretisation error falls as the cells grow."""
+    from dataclasses import replace
+
+    from ultradrill_cli import elastic_impact
+
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=200 ms",
+                             "simulation.impact.body_free=false"])[0]
+    params = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0)
+    errs = {}
+    for cells in (32, 128):
+        res = L.solve(params, cells=cells, quiet=1e-6)
+        assert res.status == 0, res.message
+        tot = res.ledger["total_energy"]
+        errs[cells] = abs(tot[-1] - tot[0]) / res.ledger["horn_work"][-1]
+    ev = res.event_rows
+    entries = np.flatnonzero(ev[:, R.V_PHASE] == L.PH_PINCHED)
+    assert len(entries) >= 1
+    top = params.top
+    w = 2 * math.pi * top.horn_frequency
+    face = top.horn_amplitude * w * np.sin(w * ev[entries, R.V_T] + top.horn_phase)
+    np.testing.assert_allclose(ev[entries, R.V_MASS_V], face, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ev[entries, R.V_VEL], face, rtol=0, atol=1e-12)
+    assert errs[128] < errs[32] / 2 and errs[128] < 0.03, errs
+
+
+def test_udrill_drill_runs_the_elastic_stem(tmp_path):
+    """``udrill drill`` with ``stem.model: elastic``: the lattice by default, the rate read
+    from the rock's advance (the depth each blow removed), blows and forces beside the rigid
+    chain's figures; what it does not run is refused with the field named."""
+    cfg = load_config(None, ["stem.model=elastic", "simulation.drill.duration=0.3",
+                             "simulation.drill.warmup=0.05"])[0]
+    res = drilling.analyze(cfg)
+    row = res.rows[0]
+    assert row["stem_model"] == "elastic" and row["stem_solver"] == "lattice"
+    assert row["blows"] > 20 and row["rate_mm_min"] > 0
+    b = res.rows[0]
+    assert b["rate_mm_min"] == pytest.approx(
+        b["removed_per_blow_m"] * b["blows_above_threshold"] / b["counted_time_s"] * 6e4,
+        rel=1e-9)
+    assert 0 < b["energy_balance_error"] < 0.2
+    bad = runner.invoke(app, ["drill", "--set", "stem.model=elastic", "--calibrate",
+                              "--rock", "all", "--no-save"])
+    assert bad.exit_code == 2 and "simulation.drill.calibrate" in bad.output
+    bad = runner.invoke(app, ["drill", "--set", "stem.model=elastic", "--set",
+                              "simulation.drill.horn=coupled", "--no-save"])
+    assert bad.exit_code == 2 and "simulation.drill.horn" in bad.output

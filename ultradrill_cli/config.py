@@ -480,11 +480,11 @@ class ImpactSettings(Strict):
         None, description="stem.model elastic: a linear contact stiffness between block and "
         "stem top (docs/model.md (M64)), at most 1e11 N/m (stiffer contacts cost pieces of "
         "picoseconds; use direct contact); null: direct contact (M63)")
-    stem_solver: Literal["exact", "lattice"] = Field(
-        "exact", description="stem.model elastic: exact (the rod solver, d'Alembert's waves "
+    stem_solver: Literal["exact", "lattice"] | None = Field(
+        None, description="stem.model elastic: exact (the rod solver, d'Alembert's waves "
         "as Chebyshev pieces, docs/model.md 5.7.3) or lattice (the same ends on a "
-        "characteristic lattice of stem_cells cells, second order, about 10x faster on long "
-        "runs, docs/model.md 5.7.4)")
+        "characteristic lattice of stem_cells cells, second order, docs/model.md 5.7.4); "
+        "null: exact in udrill impact, lattice in udrill drill")
     stem_cells: Annotated[int, Field(ge=4, le=4096)] = Field(
         32, description="stem_solver lattice: cells along the stem (time step = transit "
         "time / stem_cells; 32: a blow's peak force to about 1e-3, docs/model.md 5.7.4)")

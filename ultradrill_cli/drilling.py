@@ -160,6 +160,8 @@ def run_free_mass(cfg: DrillConfig, u0: float, f: float, horn=None) -> Blows:
 
     It runs ``simulation.drill.warmup`` + ``duration``; blows, powers, the rock's advance and
     the energy ledger are counted over the last ``duration`` only."""
+    if cfg.stem.model == "elastic":
+        return _elastic_blows(cfg, u0, f)
     d = cfg.simulation.drill
     p = impact.params_from_config(cfg, horn if horn is not None else impact.PrescribedHorn(u0, f))
     p = dataclasses.replace(p, duration=d.warmup + d.duration, sample_dt=0.0, max_samples=0)
@@ -180,6 +182,99 @@ def run_free_mass(cfg: DrillConfig, u0: float, f: float, horn=None) -> Blows:
                  ledger["vibration_work_j"] / span if span > 0 else 0.0, res,
                  np.asarray(res.rock_peak_force[ends], float), removed, ledger, stem_power,
                  int(stem.sum()), p.rock_threshold)
+
+
+def _elastic_blows(cfg: DrillConfig, u0: float, f: float) -> Blows:
+    """:func:`run_free_mass` on the elastic stem (docs/model.md 5.7.3-5.7.4): the chain of
+    ``udrill impact`` with ``stem.model: elastic`` (the lattice unless
+    ``simulation.impact.stem_solver: exact``), run for the warm-up and the counted window;
+    the blows are the foot's contacts with the rock, counted after the warm-up."""
+    from . import elastic_impact
+
+    d = cfg.simulation.drill
+    s = cfg.simulation.impact
+    run = cfg.model_copy(update={"simulation": cfg.simulation.model_copy(update={
+        "impact": s.model_copy(update={"u0": u0, "f": f, "duration": d.warmup + d.duration,
+                                       "sample_dt": 0.0})})})
+    t_w = s.initial.t0 + d.warmup
+    res = elastic_impact.solve(run, impact.PrescribedHorn(u0, f), command="drill",
+                               marks=(t_w,) if d.warmup > 0 else ())
+    led = res.rod.ledger
+    i_w = int(np.searchsorted(res.rod.t_win + s.initial.t0, t_w - 1e-12)) if d.warmup > 0 else 0
+    i_w = min(i_w, len(res.rod.t_win) - 1)
+    span = float(res.rod.t_win[-1] - res.rod.t_win[i_w])
+
+    def window(key):
+        return float(led[key][-1] - led[key][i_w])
+
+    late = res.t >= t_w
+    ends = (res.kind == "rock_release") & late
+    idx = np.flatnonzero(ends)
+    surface = res.rock_surface
+    before = np.where(idx > 0, surface[np.maximum(idx - 1, 0)], s.initial.x0)
+    removed = np.asarray(before - surface[idx], float)
+    horn_work = window("horn_work")
+    tot = led["total_energy"]
+    ledger = {"duration_s": span, "rock_advance_m": float(removed.sum()),
+              "vibration_work_j": horn_work, "impact_losses_j": window("horn_loss"),
+              "rock_dissipation_j": window("dissipation"), "radiated_j": window("radiated"),
+              "quiet_removed_j": window("quiet_removed"),
+              "balance_error": (abs(float(tot[-1] - tot[i_w])) / horn_work
+                                if horn_work > 0 else None)}
+    return Blows(span, np.asarray(res.t[ends]) - t_w, horn_work / span if span > 0 else 0.0,
+                 res, np.asarray(res.rock_peak_force[ends], float), removed, ledger, 0.0,
+                 int((res.stem_impacts & late).sum()), blow_law_threshold(cfg))
+
+
+def blow_law_threshold(cfg: DrillConfig) -> float:
+    """The crushing threshold F_c of the config's rock law (N)."""
+    from .rock import blow_law
+
+    return float(blow_law(cfg).threshold)
+
+
+def elastic_figures(cfg: DrillConfig, run: RockRun) -> dict:
+    """:func:`figures` on the elastic stem: the rate, the transducer's side and the blows;
+    the rigid chain's ledger terms that have no counterpart (the stem's kinetic energy, the
+    impacts' restitution at the stem) are left out, the foot's radiation is in."""
+    b = run.blows
+    led = b.ledger
+    t = b.duration_s
+    meas = run.measured_rate_mm_min
+    rate = b.rate_m_s * 6e4
+    p_el, p_h = run.electrical_power_w, b.horn_power_w
+    crushed = b.removed_m > 0
+    s = b.impact.summary()
+    return {
+        "rock": run.rock, "stem_model": "elastic", "stem_solver": s.get("stem_solver"),
+        "stem_cells": s.get("stem_cells"),
+        "rate_mm_min": rate, "rate_stderr_mm_min": rate_stderr(b),
+        "measured_rate_mm_min": meas,
+        "log_error": math.log(rate / meas) if meas and rate > 0 else None,
+        "drive_voltage_v": run.drive_voltage_v, "configured_voltage_v": cfg.drive.peak_voltage,
+        "power_at_configured_voltage_w": p_el * (cfg.drive.peak_voltage / run.drive_voltage_v)
+        ** 2 if run.drive_voltage_v > 0 else None,
+        "drive_frequency_hz": run.f, "horn_amplitude_m": run.u0,
+        "load_resistance_n_s_m": run.load_resistance, "electrical_power_w": p_el,
+        "transducer_loss_w": run.transducer_loss_w, "horn_power_w": p_h,
+        "impact_loss_power_w": led["impact_losses_j"] / t if t > 0 else 0.0,
+        "fracture_power_w": led["rock_dissipation_j"] / t if t > 0 else 0.0,
+        "radiated_power_w": led["radiated_j"] / t if t > 0 else 0.0,
+        "transducer_efficiency": p_h / p_el if p_el > 0 else None,
+        "overall_efficiency": led["rock_dissipation_j"] / t / p_el if p_el > 0 and t > 0
+        else None,
+        "energy_balance_error": led["balance_error"],
+        "stem_impact_frequency_hz": b.stem_impacts / t if t > 0 else None,
+        "peak_force_per_blow_n": float(b.peak_forces_n.mean()) if b.peak_forces_n.size
+        else None,
+        "max_peak_force_n": float(b.peak_forces_n.max()) if b.peak_forces_n.size else None,
+        "blow_frequency_hz": b.peak_forces_n.size / t if t > 0 else None,
+        "threshold_force_n": b.threshold_n, "blows": int(b.peak_forces_n.size),
+        "blows_above_threshold": int(np.count_nonzero(crushed)),
+        "removed_per_blow_m": float(b.removed_m[crushed].mean()) if crushed.any() else 0.0,
+        "counted_time_s": t, "stem_impacts": b.stem_impacts,
+        "wall_s": s.get("wall_s"),
+    }
 
 
 def tip_per_volt(model: transducer.Model, f: float, resistance: float) -> tuple[float, complex]:
@@ -590,20 +685,35 @@ def analyze(cfg: DrillConfig, *, progress=None) -> DrillResult:
     Raises
     ------
     ConfigError
-        ``stem.model: elastic``: the drill keeps the rigid stem (docs/model.md 5.7.3, "Cost").
+        ``stem.model: elastic`` with what its drill does not run (the coupled horn, the
+        fit of the constants, a contact stiffness on the lattice): the fields to change.
     """
-    if cfg.stem.model != "rigid":
-        from .config import ConfigError
-
-        raise ConfigError([("stem.model", repr(cfg.stem.model), "rigid for udrill drill (the "
-                            "elastic stem runs in udrill impact only: a 16 s drill evaluation "
-                            "on it costs hours, docs/model.md 5.7.3)")],
-                          "not supported by udrill drill")
     d = cfg.simulation.drill
+    if cfg.stem.model == "elastic":
+        _check_elastic_drill(cfg)
     rocks = all_rocks() if d.rocks == "all" else None if d.rocks is None else list(d.rocks)
     res = _analyze(cfg, rocks, d.calibrate, rock_edit_configs(cfg), progress=progress)
     res.rock_edits = list(d.rock_edits)
     return res
+
+
+def _check_elastic_drill(cfg: DrillConfig) -> None:
+    """Refuse, with the fields to change, what the drill does not run on the elastic stem."""
+    from . import elastic_impact
+    from .config import ConfigError
+
+    rows = []
+    d = cfg.simulation.drill
+    if d.horn != "config":
+        rows.append(("simulation.drill.horn", repr(d.horn), "config with stem.model elastic "
+                     "(the oscillator horn on the elastic stem is not built)"))
+    if d.calibrate:
+        rows.append(("simulation.drill.calibrate", "true", "false with stem.model elastic "
+                     "(the fit runs the chain hundreds of times: docs/calibration.md, the "
+                     "elastic stem)"))
+    if rows:
+        raise ConfigError(rows, "not supported by udrill drill")
+    elastic_impact.check_supported(cfg, "drill")
 
 
 def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
@@ -647,7 +757,8 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         if progress is not None:
             progress("rock", i, len(cfgs), name)
         runs.append(run_rock(c))
-    rows = [figures(c, r) for c, r in zip(cfgs, runs)]
+    rows = [(elastic_figures if c.stem.model == "elastic" else figures)(c, r)
+            for c, r in zip(cfgs, runs)]
     judged = {}
     if calib and calib.get("leave_one_out"):
         errs = []
@@ -667,7 +778,9 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         from . import judging
 
         bands = None if progress is None else (lambda k, n: progress("bands", k, n))
-        jd = judging.judge(rows, cfgs, band_rate, d.band_samples if len(cfgs) > 1 else 0,
+        # no bands on the elastic stem: 32 chain runs a rock (docs/calibration.md)
+        samples = d.band_samples if len(cfgs) > 1 and cfg.stem.model == "rigid" else 0
+        jd = judging.judge(rows, cfgs, band_rate, samples,
                            d.band_seed, n_jobs=-1, progress=bands)
         for row in rows:
             row.update(jd["rocks"].get(row["rock"], {}))
@@ -680,7 +793,7 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         return DrillResult(rows, beta, kappa, calib, status=1, judged=judged,
                            message=result.message(
             "drill", 1, f"the free-mass run on {rock} stopped early ({res.message}); "
-            f"{max(res.t_end - res.params.t0 - d.warmup, 0.0):.3g} s of the "
+            f"{max(_simulated(res) - d.warmup, 0.0):.3g} s of the "
             f"{d.duration:g} s after the {d.warmup:g} s warm-up were counted"))
     few = [r["rock"] for r in rows if r["blows"] < 2 * BATCHES]
     if few:
@@ -690,6 +803,13 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
             f"{cfg.simulation.drill.duration:g} s counted: the rate and its error are not "
             "meaningful; lengthen simulation.drill.duration"))
     return DrillResult(rows, beta, kappa, calib, judged=judged)
+
+
+def _simulated(res) -> float:
+    """Simulated time a free-mass run reached (s), rigid or elastic."""
+    if hasattr(res, "t_end"):
+        return float(res.t_end - res.params.t0)
+    return float(res.figures["simulated_time_s"])
 
 
 def all_rocks() -> list[str]:

@@ -44,8 +44,9 @@ STATUS = {0: 0, 3: 1, 4: 2, 2: 4, 1: 2, 5: 3}
 (1) is set out of reach and reported as the wall-time stop should it ever be met."""
 
 
-def check_supported(cfg) -> None:
-    """Refuse, with the fields to change, what the elastic chain does not model yet."""
+def check_supported(cfg, command: str = "impact") -> None:
+    """Refuse, with the fields to change, what the elastic chain does not model yet (in
+    ``command``: its default solver, :func:`solver_of`)."""
     s = cfg.simulation.impact
     rows = []
     if s.mode != "rock":
@@ -65,12 +66,19 @@ def check_supported(cfg) -> None:
     if s.initial.y0 is not None and s.initial.y0 < s.initial.x0:
         rows.append(("simulation.impact.initial.y0", repr(s.initial.y0),
                      f"at or above the stem's top x0 = {s.initial.x0!r}"))
-    if s.stem_solver == "lattice" and s.contact_stiffness is not None:
+    if solver_of(cfg, command) == "lattice" and s.contact_stiffness is not None:
         rows.append(("simulation.impact.contact_stiffness", repr(s.contact_stiffness),
                      "null with simulation.impact.stem_solver lattice (direct contact only; "
                      "the exact solver takes a contact stiffness)"))
     if rows:
         raise ConfigError(rows, "not supported on the elastic stem")
+
+
+def solver_of(cfg, command: str = "impact") -> str:
+    """The elastic stem's solver: ``simulation.impact.stem_solver``, or when null the exact
+    rod solver for ``udrill impact`` and the lattice for ``udrill drill``."""
+    given = cfg.simulation.impact.stem_solver
+    return given if given is not None else ("lattice" if command == "drill" else "exact")
 
 
 def rod_params(cfg, horn):
@@ -219,10 +227,13 @@ class ElasticImpactResult(EventTable):
         }
 
 
-def solve(cfg, horn, progress=None) -> ElasticImpactResult:
+def solve(cfg, horn, progress=None, *, command: str = "impact",
+          marks=()) -> ElasticImpactResult:
     """The free mass of a validated config on its elastic stem, driven by the prescribed horn
     ``horn`` (:class:`impact.PrescribedHorn`); pure but for ``progress(t_s, events)``, called
-    about every 0.2 s of wall time on long runs.
+    about every 0.2 s of wall time on long runs.  ``command`` chooses the default solver
+    (:func:`solver_of`); ``marks`` (s, the run's own time): the lattice's ledger is kept
+    there too (the drill's warm-up).
 
     Raises :class:`ConfigError` (with the fields to change) for what the elastic chain does not
     model yet (:func:`check_supported`)."""
@@ -237,10 +248,12 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
     x0 = x_surface - sink       # the stem's top at the start
     wall = time.perf_counter()
     report = None if progress is None else (lambda t, n: progress(t0 + t, n))
-    if s.stem_solver == "lattice":
+    solver = solver_of(cfg, command)
+    if solver == "lattice":
         from . import lattice
 
-        res = lattice.solve(params, cells=s.stem_cells, quiet=s.stem_quiet, progress=report)
+        res = lattice.solve(params, cells=s.stem_cells, quiet=s.stem_quiet, progress=report,
+                            marks=[m - t0 for m in marks])
     else:
         res = R.solve(params, progress=report)
     wall = time.perf_counter() - wall
@@ -299,10 +312,10 @@ def solve(cfg, horn, progress=None) -> ElasticImpactResult:
         "foot_damping_n_s_m": damping,
         "pieces": int(res.counters["pieces"]),
         "merged_breakpoints": int(res.counters["merged"]),
-        "stem_solver": s.stem_solver,
+        "stem_solver": solver,
         "wall_s": wall,
     }
-    if s.stem_solver == "lattice":
+    if solver == "lattice":
         c = res.counters
         figures.update({"stem_cells": int(c["cells"]), "lattice_step_s": float(c["dt"]),
                         "lattice_steps": int(c["steps"]),

@@ -57,7 +57,10 @@ class Compiled:
     """A function marked by :func:`njit`: called from Python, it runs compiled (ahead of time
     when :attr:`aot` is set, else numba's dispatcher, made at the first call)."""
 
-    def __init__(self, fn):
+    def __init__(self, fn, nrt: bool = True):
+        self.nrt = nrt
+        """False: compiled without numba's reference counting (the function takes arrays but
+        allocates none; a call then costs a few ns instead of tens)."""
         self.py = fn
         """The Python function (the one source)."""
         self.aot = None
@@ -109,13 +112,17 @@ _TWINS = {}             # Compiled -> its uncompiled twin
 _TWIN_GLOBALS = {}      # id(module globals) -> the twin globals of that module
 
 
-def njit(fn):
+def njit(fn=None, *, nrt: bool = True):
     """Mark a function for compilation with numba (nopython, cached on disk) when it can be.
 
     Parameters
     ----------
     fn : function
         Plain Python over floats and numpy arrays, as numba's nopython mode accepts.
+    nrt : bool
+        ``njit(nrt=False)``: compiled without numba's reference counting, for a hot function
+        that takes arrays but allocates none (numba's atomic reference counts on its array
+        arguments cost tens of nanoseconds a call where it is not inlined).
 
     Returns
     -------
@@ -123,9 +130,11 @@ def njit(fn):
         A :class:`Compiled` handle (numba is imported at its first call), or ``fn`` itself when
         numba is missing or ``NUMBA_DISABLE_JIT`` is set.
     """
+    if fn is None:
+        return lambda f: njit(f, nrt=nrt)
     if not compiling():
         return fn
-    return Compiled(fn)
+    return Compiled(fn, nrt)
 
 
 def _derived_globals(py, store):
@@ -154,7 +163,8 @@ def _dispatcher(handle: Compiled):
     glb, fresh = _derived_globals(py, _COMPILED_GLOBALS)
     fn = types.FunctionType(py.__code__, glb, py.__name__, py.__defaults__, py.__closure__)
     fn.__qualname__, fn.__doc__, fn.__module__ = py.__qualname__, py.__doc__, py.__module__
-    handle._dispatcher = numba.njit(cache=True)(fn)   # before filling: mutual references
+    options = {} if handle.nrt else {"_nrt": False}
+    handle._dispatcher = numba.njit(cache=True, **options)(fn)  # before filling: mutual refs
     if fresh:
         _fill(glb, py.__globals__, lambda h: h.dispatcher())
     return handle._dispatcher

@@ -59,6 +59,7 @@ from .rod import (
     E_K1,
     E_K2,
     E_MASS,
+    E_ZENO,
     EV_CONTACT,
     EV_CRUSH,
     EV_HORN,
@@ -76,6 +77,7 @@ from .rod import (
     S_BODY_X,
     S_DMAX,
     S_DR,
+    S_HORN_LOSS,
     S_HORN_WORK,
     S_MASS_V,
     S_MASS_X,
@@ -107,8 +109,12 @@ from .rod import (
 )
 
 # quantities of an end at a local time (a small array)
-Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1 = range(8)
-Q_SIZE = 8
+Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1, Q_BX, Q_BV = range(10)
+Q_SIZE = 10
+
+PH_PINCHED = 5
+"""The top's phase with the block held between the horn's face and the stem's top (the
+rod solver's phases are 0-4): the top moves with the face."""
 
 W_V0, W_VA, W_VB, W_V1, W_SJ = range(5)
 """A step's wave, as sent or arriving: the line from ``W_V0`` (at its start) to ``W_VA`` on
@@ -126,11 +132,21 @@ LAT_OK, LAT_CHATTER, LAT_PINCH, LAT_EVENTS = 0, 2, 5, 3
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
 
 BISECTIONS = 60
+STEP_EVENTS = 64
+"""Events one end may have in one step (or one quiet transit); beyond, the run stops as
+chattering."""
 SAMPLE_COLUMNS = 5
 """A sample row: time, top displacement, block position, foot force, block-top force."""
 
 
-@njit
+@njit(nrt=False)
+def _larger(a, b):
+    """``max(a, b)`` of two floats (numba's ``max`` and ``**`` cost tens of ns in a kernel that
+    is not inlined: the lattice's hot functions use plain comparisons and products)."""
+    return a if a > b else b
+
+
+@njit(nrt=False)
 def _expo(y0, lam, alpha, beta, s):
     """``(y(s), int_0^s y)`` of ``y' = -lam y + alpha + beta s``, ``y(0) = y0`` (lam > 0)."""
     p1 = beta / lam
@@ -140,7 +156,7 @@ def _expo(y0, lam, alpha, beta, s):
         -lam * s) / lam
 
 
-@njit
+@njit(nrt=False)
 def _top_at(ep, st, z, a0, a1, s, t0, q):
     """The top at local time ``s`` of a stretch starting at ``t0`` in state ``st``, the wave
     arriving from below ``a0 + a1 s``; returns the kinds of its two event functions (-1:
@@ -150,6 +166,9 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     t = t0 + s
     ph = st[S_PHASE]
     k0, k1 = -1, -1
+    if ph == PH_PINCHED:
+        _pinched_at(ep, st, z, a0, a1, s, t0, q)
+        return EV_SEPARATION, EV_HORN_RELEASE
     if ph == PH_CONTACT:
         m = ep[E_MASS]
         lam = z / m
@@ -179,7 +198,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
         mb, m = ep[E_BODY_M], ep[E_MASS]
         kk = m / (mb + m) if mb > 0.0 else 0.0
         c = (mb * ep[E_BODY_A] + m * g) / (mb + m) if mb > 0.0 else 0.0
-        q[Q_G1] = c + (1.0 - kk) * ep[E_HAMP] * ep[E_HW] ** 2 * math.cos(wt) - g
+        q[Q_G1] = c + (1.0 - kk) * ep[E_HAMP] * ep[E_HW] * ep[E_HW] * math.cos(wt) - g
         k1 = EV_HORN_RELEASE
         return k0, k1
     q[Q_MV] = st[S_MASS_V] + g * s
@@ -192,7 +211,77 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     return k0, k1
 
 
-@njit
+@njit(nrt=False)
+def _pinched_at(ep, st, z, a0, a1, s, t0, q):
+    """The pinched top (:data:`PH_PINCHED`): the block between the face and the top, moving
+    with the face.  A fixed body: the top's velocity is the tip's vibration.  A free body
+    (mass ``M_b``, pressed by ``M_b a_b``) carries the block with it on the rod's top,
+    ``(M_b + m) b'' = M_b a_b + m g + f0 - 2 a - Z (b' + u') - m u''``, the tip's vibration
+    ``u = A cos(w t + phi)`` (down the rod, velocity ``A w sin``) forcing it: in closed form.
+    ``q[Q_G0]`` the top's force on the block ``C`` (separation below 0: the block rides the
+    face), ``q[Q_G1]`` the face's ``H = m (b'' + u'') - m g + C`` (below 0: the face leaves
+    the block on the top)."""
+    f0, g = ep[E_F0], ep[E_GRAV]
+    amp, w = ep[E_HAMP], ep[E_HW]
+    th0 = w * t0 + ep[E_HPH]
+    th = th0 + w * s
+    vv = amp * w * math.sin(th)
+    va = amp * w * w * math.cos(th)
+    a = a0 + a1 * s
+    m, mb = ep[E_MASS], ep[E_BODY_M]
+    u, b, du = 0.0, 0.0, 0.0
+    if mb > 0.0:
+        big = mb + m
+        lam = z / big
+        alpha = (mb * ep[E_BODY_A] + m * g + f0 - 2.0 * a0) / big
+        beta = -2.0 * a1 / big
+        pc, qs = -m * amp * w * w / big, -z * amp * w / big
+        den = lam * lam + w * w
+        c1, s1 = (lam * pc - w * qs) / den, (lam * qs + w * pc) / den
+        y, iy = _expo(st[S_BODY_V] - (c1 * math.cos(th0) + s1 * math.sin(th0)), lam, alpha,
+                      beta, s)
+        u = y + c1 * math.cos(th) + s1 * math.sin(th)
+        b = st[S_BODY_X] + iy + (c1 * (math.sin(th) - math.sin(th0))
+                                 - s1 * (math.cos(th) - math.cos(th0))) / w
+        du = -lam * u + alpha + beta * s + pc * math.cos(th) + qs * math.sin(th)
+    v = u + vv
+    x = ep[E_HORN] + b - amp * math.cos(th)
+    c = z * v + 2.0 * a - f0
+    q[Q_N], q[Q_VEL], q[Q_W], q[Q_MV], q[Q_MX] = c, v, x, v, x
+    q[Q_OUT] = z * v + a
+    q[Q_BX], q[Q_BV] = b, u
+    q[Q_G0] = c
+    q[Q_G1] = m * (du + va) - m * g + c
+
+
+@njit(nrt=False)
+def _pinch(ep, st, t):
+    """The block on the top held against the face: it takes the face's velocity (with a free
+    body, block and body merge, momentum kept); the loss is booked with the horn's."""
+    m, mb = ep[E_MASS], ep[E_BODY_M]
+    vib = ep[E_HAMP] * ep[E_HW] * math.sin(ep[E_HW] * t + ep[E_HPH])
+    v, bv = st[S_MASS_V], st[S_BODY_V]
+    common = (m * (v - vib) + mb * bv) / (m + mb) if mb > 0.0 else 0.0
+    mu = m * mb / (m + mb) if mb > 0.0 else m
+    st[S_HORN_LOSS] += 0.5 * mu * (v - vib - bv) * (v - vib - bv)
+    st[S_MASS_V], st[S_BODY_V] = common + vib, common
+    st[S_VEL] = st[S_MASS_V]                # the top moves with the block
+    st[S_PHASE] = PH_PINCHED
+
+
+@njit(nrt=False)
+def _pinched_event(st, kind):
+    """The pinched top's events: the top leaving the block (it rides the face) or the face
+    leaving it (it stays on the top)."""
+    st[S_N] = 0.0
+    if kind == EV_SEPARATION:
+        st[S_PHASE] = PH_ON_HORN
+    else:
+        st[S_PHASE] = PH_CONTACT
+        st[S_MASS_X] = st[S_W]
+
+
+@njit(nrt=False)
 def _foot_at(ep, st, z, d0, d1, s, t0, q):
     """The foot (rock, threshold law with removal, dashpot ``E_DAMP``) at local time ``s``,
     the wave arriving from above ``d0 + d1 s``; as :func:`_top_at`."""
@@ -221,7 +310,7 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
         n0 = st[S_N] if c == 0.0 else k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
         n = _expo(n0, k2 / zc, 2.0 * k2 / zc * d0, 2.0 * k2 / zc * d1, s)[0]
         q[Q_W] = st[S_SURFACE] + (st[S_DR] + n / k2)
-        q[Q_G1] = envelope_force(max(st[S_DMAX], f_c / k2), k1r, k2, f_c) - n
+        q[Q_G1] = envelope_force(_larger(st[S_DMAX], f_c / k2), k1r, k2, f_c) - n
         k0, k1 = EV_RELEASE, EV_CRUSH
     vel = (2.0 * d - n) / zc
     q[Q_VEL] = vel
@@ -232,47 +321,55 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     return k0, k1
 
 
-@njit
+@njit(nrt=False)
 def _at(where, ep, st, z, a0, a1, s, t0, q):
     if where == WHERE_TOP:
         return _top_at(ep, st, z, a0, a1, s, t0, q)
     return _foot_at(ep, st, z, a0, a1, s, t0, q)
 
 
-@njit
+@njit(nrt=False)
 def _commit(where, ep, st, q, s, t0, q0, qm, cx):
     """The end's state moved to local time ``s`` (its quantities ``q`` there; ``q0``, ``qm`` at
     0 and ``s / 2``, for the foot's integrals by Simpson's rule)."""
-    if where == WHERE_TOP:
+    if where == WHERE_TOP and st[S_PHASE] == PH_PINCHED:
+        # the vibration's work on the block, H u' (trapezoids), and the body carried along
+        w = ep[E_HW]
+        vv0 = ep[E_HAMP] * w * math.sin(w * t0 + ep[E_HPH])
+        vv1 = ep[E_HAMP] * w * math.sin(w * (t0 + s) + ep[E_HPH])
+        st[S_HORN_WORK] += 0.5 * s * (q0[Q_G1] * vv0 + q[Q_G1] * vv1)
+        st[S_BODY_X], st[S_BODY_V] = q[Q_BX], q[Q_BV]
+        st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
+    elif where == WHERE_TOP:
         if st[S_PHASE] == PH_ON_HORN:
             m, g = ep[E_MASS], ep[E_GRAV]
-            st[S_HORN_WORK] += (0.5 * m * q[Q_MV] ** 2 - m * g * q[Q_MX]
-                                - 0.5 * m * st[S_MASS_V] ** 2 + m * g * st[S_MASS_X])
+            st[S_HORN_WORK] += (0.5 * m * q[Q_MV] * q[Q_MV] - m * g * q[Q_MX]
+                                - 0.5 * m * st[S_MASS_V] * st[S_MASS_V] + m * g * st[S_MASS_X])
         if ep[E_BODY_M] > 0.0:
             b_end, v_end = _body(ep, st, s, t0 + s)
             if st[S_PHASE] == PH_ON_HORN:
                 mb, ab = ep[E_BODY_M], ep[E_BODY_A]
-                st[S_HORN_WORK] += (0.5 * mb * (v_end ** 2 - st[S_BODY_V] ** 2)
+                st[S_HORN_WORK] += (0.5 * mb * (v_end * v_end - st[S_BODY_V] * st[S_BODY_V])
                                     - mb * ab * (b_end - st[S_BODY_X]))
             st[S_BODY_X], st[S_BODY_V] = b_end, v_end
         st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
     elif st[S_PHASE] != PH_FREE:
-        st[S_PEAK] = max(st[S_PEAK], q[Q_N], qm[Q_N])
+        st[S_PEAK] = _larger(st[S_PEAK], _larger(q[Q_N], qm[Q_N]))
         # the dashpot's work c int v^2 and the force's impulse (Simpson)
-        st[S_RADIATED] += ep[E_DAMP] * s / 6.0 * (q0[Q_VEL] ** 2 + 4.0 * qm[Q_VEL] ** 2
-                                                  + q[Q_VEL] ** 2)
+        st[S_RADIATED] += ep[E_DAMP] * s / 6.0 * (q0[Q_VEL] * q0[Q_VEL] + 4.0 * qm[Q_VEL]
+                                                  * qm[Q_VEL] + q[Q_VEL] * q[Q_VEL])
         cx[X_IMPULSE] += s / 6.0 * (q0[Q_N] + 4.0 * qm[Q_N] + q[Q_N])
     st[S_N], st[S_VEL], st[S_W] = q[Q_N], q[Q_VEL], q[Q_W]
 
 
-@njit
+@njit(nrt=False)
 def _tiny(kind, tiny_f, tiny_w):
     if kind == EV_CONTACT or kind == EV_HORN or kind == EV_PINCH:
         return tiny_w
     return tiny_f
 
 
-@njit
+@njit(nrt=False)
 def _outside(k0, k1, q, tiny_f, tiny_w):
     """``(0, kind)`` for the first of the forces in ``q`` (the events of a force crossing 0
     or the threshold: they jump with an arriving front) already below ``-tiny``, ``(-1, -1)``
@@ -284,13 +381,13 @@ def _outside(k0, k1, q, tiny_f, tiny_w):
     return -1.0, -1
 
 
-@njit
+@njit(nrt=False)
 def _jumps(kind):
     return (kind == EV_SEPARATION or kind == EV_RELEASE or kind == EV_CRUSH
-            or kind == EV_UNLOAD)
+            or kind == EV_UNLOAD or kind == EV_HORN_RELEASE)
 
 
-@njit
+@njit(nrt=False)
 def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
     """The first event on ``(0, h]``: ``(local time, kind)``, ``(-1, -1)`` if none (``q`` then
     holds the end's quantities at ``h``, ``qm`` at ``h / 2`` for an even ``n_samp``).  The
@@ -329,16 +426,17 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
     return -1.0, -1
 
 
-@njit
+@njit(nrt=False)
 def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, events, n_ev,
              n_samp, dep):
     """One end over ``[t + s_from, t + s_to]``, the arriving wave the line from ``a_start`` to
-    ``a_end``: ``(code, wave sent at the end, events, n_ev)``; the first discontinuity of the
+    ``a_end``: ``(code, wave sent at the end, n_ev)``; the first discontinuity of the
     sent wave (an event) into ``dep`` unless it has one."""
     h = s_to - s_from
     a1 = (a_end - a_start) / h if h > 0.0 else 0.0
     s = 0.0
     same = 0
+    last_horn = -math.inf
     k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
     if s_from == 0.0:
         dep[W_V0] = q0[Q_OUT]
@@ -354,37 +452,43 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             if n_samp % 2 == 1:     # no middle sample: the integrals by trapezoids
                 qm[Q_N], qm[Q_VEL] = 0.5 * (q0[Q_N] + q[Q_N]), 0.5 * (q0[Q_VEL] + q[Q_VEL])
             _commit(where, ep, st, q, rem, t + s_from + s, q0, qm, cx)
-            return LAT_OK, q[Q_OUT], events, n_ev
+            return LAT_OK, q[Q_OUT], n_ev
         _at(where, ep, st, z, a0, a1, 0.5 * r, t + s_from + s, qm)
         _at(where, ep, st, z, a0, a1, r, t + s_from + s, q)
         _commit(where, ep, st, q, r, t + s_from + s, q0, qm, cx)
         if s + r == s:
             same += 1
             if same > 8:
-                return LAT_CHATTER, q[Q_OUT], events, n_ev
+                return LAT_CHATTER, q[Q_OUT], n_ev
         else:
             same = 0
         s += r
         te = t + s_from + s
-        events = _room(events, n_ev)
+        if n_ev >= events.shape[0]:
+            return LAT_CHATTER, q[Q_OUT], n_ev      # more events in one step than room
         events[n_ev, V_T], events[n_ev, V_WHERE] = te, where
         events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
         n_ev += 1
-        contact_before = st[S_PHASE] == PH_CONTACT
-        if where == WHERE_TOP:
-            _top_event(ep, st, kind, te)
-        else:
+        before = st[S_PHASE]
+        if where == WHERE_FOOT:
             _foot_event(ep, st, kind, te)
+        elif before == PH_PINCHED:
+            _pinched_event(st, kind)
+        elif kind == EV_PINCH:      # the top reaching the block that rides the face
+            st[S_PHASE] = PH_PINCHED
+        else:
+            _top_event(ep, st, kind, te)
+            if before == PH_CONTACT and kind == EV_HORN:
+                if st[S_PHASE] == PH_ON_HORN or te - last_horn <= ep[E_ZENO]:
+                    # struck on the top and held against the face (stuck to it, or struck
+                    # again within zeno_time): pinched
+                    _pinch(ep, st, te)
+                last_horn = te
         _event_state(events, n_ev - 1, st)
         if where == WHERE_TOP:
             events[n_ev - 1, V_TOP_W], events[n_ev - 1, V_TOP_VEL] = st[S_W], st[S_VEL]
             events[n_ev - 1, V_TOP_MASS_V] = st[S_MASS_V]
             events[n_ev - 1, V_TOP_MASS_X] = st[S_MASS_X]
-        if kind == EV_PINCH or (contact_before and (st[S_PHASE] == PH_ON_HORN or (
-                kind == EV_HORN and same >= 2))):
-            # the block held between the face and the top (it would strike the face again at
-            # once, or within zeno_time): the pinch, which stops the run
-            return LAT_PINCH, q[Q_OUT], events, n_ev
         # the law after the event, at its instant
         k0, k1 = _at(where, ep, st, z, a_start + a1 * s, a1, 0.0, te, q0)
         if dep[W_SJ] < 0.0:
@@ -392,36 +496,37 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
         elif dep[W_SJ] == s_from + s:   # at the split's own instant: the wave after both
             dep[W_VB] = q0[Q_OUT]
         if s >= h:
-            return LAT_OK, q0[Q_OUT], events, n_ev
+            return LAT_OK, q0[Q_OUT], n_ev
 
 
-@njit
+@njit(nrt=False)
 def _end_step(where, ep, st, z, arr, t, h, q, q0, qm, cx, events, n_ev, n_samp, dep):
     """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's wave: two
     lines, split at ``arr[W_SJ]``); the wave it sends into ``dep`` (the same form, split at its
-    first discontinuity): ``(code, events, n_ev)``."""
+    first discontinuity): ``(code, n_ev)``; the events into ``events``, which must have room
+    for :data:`STEP_EVENTS` more (the run stops as chattering beyond)."""
     dep[W_SJ] = -1.0
     sj = arr[W_SJ]
     if 0.0 < sj < h:
-        code, out_a, events, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0,
+        code, out_a, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0,
                                              sj, q, q0, qm, cx, events, n_ev, n_samp, dep)
         if code != LAT_OK:
-            return code, events, n_ev
+            return code, n_ev
         if dep[W_SJ] < 0.0:     # the arriving wave's split: the sent one's too
             _at(where, ep, st, z, arr[W_VB], 0.0, 0.0, t + sj, q0)
             dep[W_VA], dep[W_VB], dep[W_SJ] = out_a, q0[Q_OUT], sj
-        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, sj, h,
+        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, sj, h,
                                              q, q0, qm, cx, events, n_ev, n_samp, dep)
     elif sj <= 0.0:
-        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, 0.0, h,
+        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, 0.0, h,
                                              q, q0, qm, cx, events, n_ev, n_samp, dep)
     else:
-        code, out_b, events, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0, h,
+        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0, h,
                                              q, q0, qm, cx, events, n_ev, n_samp, dep)
     dep[W_V1] = out_b
     if dep[W_SJ] < 0.0:
         dep[W_VA], dep[W_VB], dep[W_SJ] = out_b, out_b, h
-    return code, events, n_ev
+    return code, n_ev
 
 
 @njit
@@ -454,6 +559,16 @@ def rod_energy(down, up, k, n, z, dt):
             e += _line_square(w[i, W_V0], w[i, W_VA], sj) + _line_square(w[i, W_VB],
                                                                         w[i, W_V1], dt - sj)
     return e / z
+
+
+@njit
+def _reserve(a, rows):
+    """``a``, or a copy of it with at least ``rows`` rows."""
+    if rows <= a.shape[0]:
+        return a
+    b = np.zeros((max(2 * a.shape[0], rows), a.shape[1]))
+    b[:a.shape[0]] = a
+    return b
 
 
 @njit
@@ -521,7 +636,8 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     done = 0
     check = 0
     while k < k_end and done < budget:
-        if cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2:
+        if (cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2
+                and st_top[S_PHASE] != PH_PINCHED):
             check = n
             # the static load: the top's force, and the block's weight when it rests on it
             on_top = st_top[S_PHASE] == PH_CONTACT
@@ -541,9 +657,10 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     t = k * dt
                     saved[:] = st_top
                     n_before = n_ev
+                    events = _reserve(events, n_ev + STEP_EVENTS)
                     still[W_V0], still[W_VA], still[W_VB], still[W_V1] = half, half, half, half
                     still[W_SJ] = mk * dt
-                    code, events, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
+                    code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
                                                    mk * dt, q, q0, qm, cx, events, n_ev, 16,
                                                    dep_top)
                     if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
@@ -561,14 +678,15 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     break
         check -= 1
         t = k * dt
+        events = _reserve(events, n_ev + 2 * STEP_EVENTS)
         arrive = (k - n) % m
-        code, events, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
+        code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
                                        qm, cx, events, n_ev, 1, dep_top)
         if code != LAT_OK:
             cx[X_STATUS] = code
             return k, events, n_ev, samples, n_smp
         n_top = n_ev
-        code, events, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
+        code, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
                                        q0, qm, cx, events, n_ev, 1, dep_foot)
         for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
             events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]

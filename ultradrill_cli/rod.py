@@ -314,8 +314,8 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         quant[S_VEL, :] = v
         quant[S_W, :] = st[S_W] + h * (q @ v)
         wt = ep[E_HW] * tn + ep[E_HPH]
-        bv = _body(ep, st, s, tn)[1]
-        quant[S_MASS_X, :] = _horn_face(ep, st, s, tn)
+        bv = _body_velocity_nodes(ep, st, s, tn)
+        quant[S_MASS_X, :] = _horn_face_nodes(ep, st, s, tn)
         quant[S_MASS_V, :] = bv + ep[E_HAMP] * ep[E_HW] * np.sin(wt)
         evg[0, :] = quant[S_W] - quant[S_MASS_X]          # the stem's top reaching it: a pinch
         evk[0] = EV_PINCH
@@ -343,7 +343,7 @@ def _top_phase(ep, z, st, a, hv, s, h, q, out, quant, evg, evk, tn):
         if math.isinf(ep[E_HORN]):
             return 1
         # gap to the horn above the mass, its face vibrating (still when E_HAMP = 0)
-        evg[1, :] = quant[S_MASS_X] - _horn_face(ep, st, s, tn)
+        evg[1, :] = quant[S_MASS_X] - _horn_face_nodes(ep, st, s, tn)
         evk[1] = EV_HORN
         return 2
     if kind != TOP_MASS:
@@ -400,7 +400,7 @@ def _horn_watch(ep, st, s, quant, evg, evk, tn):
     it is the pinch, which is not modelled (the run stops there)."""
     if math.isinf(ep[E_HORN]):
         return 1
-    evg[1, :] = quant[S_MASS_X] - _horn_face(ep, st, s, tn)
+    evg[1, :] = quant[S_MASS_X] - _horn_face_nodes(ep, st, s, tn)
     evk[1] = EV_PINCH
     return 2
 
@@ -485,7 +485,7 @@ def _foot_phase(ep, z, st, d, h, q, out, quant, evg, evk, tn):
     return n_ev
 
 
-@njit
+@njit(nrt=False)
 def _horn_face(ep, st, s, t):
     """The horn's face, down the rod (m), at local time ``s`` of a piece (absolute ``t``): its
     rest position, moved with the body, less the tip's vibration ``u = E_HAMP cos(E_HW t +
@@ -493,7 +493,7 @@ def _horn_face(ep, st, s, t):
     return ep[E_HORN] + _body(ep, st, s, t)[0] - ep[E_HAMP] * np.cos(ep[E_HW] * t + ep[E_HPH])
 
 
-@njit
+@njit(nrt=False)
 def _body(ep, st, s, t):
     """``(b, b')``: the transducer body's displacement and velocity down the rod at local time
     ``s`` of a piece (absolute ``t``).  Fixed: 0.  Free, the block in flight: a parabola under
@@ -516,6 +516,24 @@ def _body(ep, st, s, t):
 
 
 @njit
+def _horn_face_nodes(ep, st, s, t):
+    """:func:`_horn_face` at the nodes ``s`` (local) and ``t`` (absolute) of a piece."""
+    out = np.empty(s.shape[0])
+    for i in range(s.shape[0]):
+        out[i] = _horn_face(ep, st, s[i], t[i])
+    return out
+
+
+@njit
+def _body_velocity_nodes(ep, st, s, t):
+    """The body's velocity (:func:`_body`) at the nodes of a piece."""
+    out = np.empty(s.shape[0])
+    for i in range(s.shape[0]):
+        out[i] = _body(ep, st, s[i], t[i])[1]
+    return out
+
+
+@njit(nrt=False)
 def _top_event(ep, st, kind, t):
     """The top's state after ``separation``, ``contact`` or ``horn`` at ``t`` (the mass strikes
     the horn, moving at ``u'``, which the impact does not change: eq. 11,
@@ -557,7 +575,7 @@ def _top_event(ep, st, kind, t):
         st[S_MASS_X] = st[S_W]                             # in direct contact: one body
 
 
-@njit
+@njit(nrt=False)
 def _event_state(events, i, st):
     """The end's state after the event of row ``i`` into its columns."""
     events[i, V_SURFACE], events[i, V_PEAK] = st[S_SURFACE], st[S_PEAK]
@@ -567,7 +585,7 @@ def _event_state(events, i, st):
     events[i, V_PHASE] = st[S_PHASE]
 
 
-@njit
+@njit(nrt=False)
 def _foot_event(ep, st, kind, t):
     """The foot's state after an event at ``t`` (the rock law's branches, (M50)-(M51))."""
     if int(ep[E_KIND]) == FOOT_WALL:
