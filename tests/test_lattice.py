@@ -202,9 +202,32 @@ def test_udrill_drill_runs_the_elastic_stem(tmp_path):
         b["removed_per_blow_m"] * b["blows_above_threshold"] / b["counted_time_s"] * 6e4,
         rel=1e-9)
     assert 0 < b["energy_balance_error"] < 0.2
-    bad = runner.invoke(app, ["drill", "--set", "stem.model=elastic", "--calibrate",
-                              "--rock", "all", "--no-save"])
-    assert bad.exit_code == 2 and "simulation.drill.calibrate" in bad.output
     bad = runner.invoke(app, ["drill", "--set", "stem.model=elastic", "--set",
                               "simulation.drill.horn=coupled", "--no-save"])
     assert bad.exit_code == 2 and "simulation.drill.horn" in bad.output
+
+
+@pytest.mark.parametrize("body_free", ["true", "false"])
+def test_the_free_flights_jump_is_the_stepped_run(body_free):
+    """Stem and block in flight, both ends free: what each end sends repeats every round
+    trip but for the top's force, so the round trips before the first possible landing, rock
+    contact or horn impact are jumped in closed form. The jumped run's events are the
+    stepped run's to rounding (the chain is chaotic: compared over its first 20 events), and
+    most steps are jumped."""
+    from dataclasses import replace
+
+    from ultradrill_cli import elastic_impact
+
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=100 ms",
+                             f"simulation.impact.body_free={body_free}"])[0]
+    p = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0,
+                sample_until=0.0)
+    jumped = L.solve(p, cells=32, quiet=0.0)
+    stepped = L.solve(replace(p, jump=False), cells=32, quiet=0.0)
+    assert stepped.counters["jumped_steps"] == 0
+    c = jumped.counters
+    assert c["jumped_steps"] > 0.4 * (c["steps"] + c["jumped_steps"])
+    assert list(jumped.event_kind[:20]) == list(stepped.event_kind[:20])
+    np.testing.assert_allclose(jumped.event_t[:20], stepped.event_t[:20], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(jumped.event_rows[:20, R.V_TOP_MASS_X],
+                               stepped.event_rows[:20, R.V_TOP_MASS_X], rtol=0, atol=1e-12)

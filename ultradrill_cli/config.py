@@ -62,6 +62,10 @@ class ConfigError(Exception):
         self.title = title
         super().__init__(self.format())
 
+    def __reduce__(self):
+        # picklable (joblib's workers send it back)
+        return (ConfigError, (self.rows, self.title))
+
     def format(self) -> str:
         lines = [self.title + ":"]
         for path, given, expected in self.rows:

@@ -200,8 +200,9 @@ def _elastic_blows(cfg: DrillConfig, u0: float, f: float) -> Blows:
     res = elastic_impact.solve(run, impact.PrescribedHorn(u0, f), command="drill",
                                marks=(t_w,) if d.warmup > 0 else ())
     led = res.rod.ledger
-    i_w = int(np.searchsorted(res.rod.t_win + s.initial.t0, t_w - 1e-12)) if d.warmup > 0 else 0
-    i_w = min(i_w, len(res.rod.t_win) - 1)
+    # the ledger's row at the warm-up's end (on the lattice's grid, within a step of it)
+    i_w = int(np.argmin(np.abs(res.rod.t_win + s.initial.t0 - t_w))) if d.warmup > 0 else 0
+    t_w = float(res.rod.t_win[i_w] + s.initial.t0)
     span = float(res.rod.t_win[-1] - res.rod.t_win[i_w])
 
     def window(key):
@@ -396,7 +397,9 @@ def figures(cfg: DrillConfig, run: RockRun) -> dict:
     """All figures of one rock: the rate read from the dynamics (the rock surface's mean
     advance), the chain's powers and efficiencies, the energy ledger, beside the rock's
     measured rate (``measured_rate_mm_min``: the rock config's record, the paper's Fig. 13
-    for the library rocks; not computed)."""
+    for the library rocks; not computed).  On the elastic stem: :func:`elastic_figures`."""
+    if cfg.stem.model == "elastic":
+        return elastic_figures(cfg, run)
     s = run.blows.impact.summary()
     b = run.blows
     led = b.ledger
@@ -707,10 +710,6 @@ def _check_elastic_drill(cfg: DrillConfig) -> None:
     if d.horn != "config":
         rows.append(("simulation.drill.horn", repr(d.horn), "config with stem.model elastic "
                      "(the oscillator horn on the elastic stem is not built)"))
-    if d.calibrate:
-        rows.append(("simulation.drill.calibrate", "true", "false with stem.model elastic "
-                     "(the fit runs the chain hundreds of times: docs/calibration.md, the "
-                     "elastic stem)"))
     if rows:
         raise ConfigError(rows, "not supported by udrill drill")
     elastic_impact.check_supported(cfg, "drill")
@@ -757,8 +756,7 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         if progress is not None:
             progress("rock", i, len(cfgs), name)
         runs.append(run_rock(c))
-    rows = [(elastic_figures if c.stem.model == "elastic" else figures)(c, r)
-            for c, r in zip(cfgs, runs)]
+    rows = [figures(c, r) for c, r in zip(cfgs, runs)]
     judged = {}
     if calib and calib.get("leave_one_out"):
         errs = []
@@ -778,9 +776,7 @@ def _analyze(cfg: DrillConfig, rocks: list[str] | None, calibrate_now: bool,
         from . import judging
 
         bands = None if progress is None else (lambda k, n: progress("bands", k, n))
-        # no bands on the elastic stem: 32 chain runs a rock (docs/calibration.md)
-        samples = d.band_samples if len(cfgs) > 1 and cfg.stem.model == "rigid" else 0
-        jd = judging.judge(rows, cfgs, band_rate, samples,
+        jd = judging.judge(rows, cfgs, band_rate, d.band_samples if len(cfgs) > 1 else 0,
                            d.band_seed, n_jobs=-1, progress=bands)
         for row in rows:
             row.update(jd["rocks"].get(row["rock"], {}))

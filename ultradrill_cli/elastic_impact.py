@@ -138,7 +138,7 @@ def rod_params(cfg, horn):
                                  else math.inf))
     foot = Foot(kind="rock", k1=law.k1, k2=law.k2, threshold=law.threshold, removal=True,
                 damping=damping)
-    if preload == 0.0 and force > 0.0:
+    if preload == 0.0 and force > 0.0 and law.threshold > 0.0:
         raise ConfigError([("stem.spring_force", repr(cfg.stem.spring_force),
                             f"with the stem's weight below the rock's threshold "
                             f"{law.threshold:.4g} N (the stem starts at rest on the rock)")],

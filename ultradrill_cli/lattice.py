@@ -116,17 +116,21 @@ PH_PINCHED = 5
 """The top's phase with the block held between the horn's face and the stem's top (the
 rod solver's phases are 0-4): the top moves with the face."""
 
-W_V0, W_VA, W_VB, W_V1, W_SJ = range(5)
-"""A step's wave, as sent or arriving: the line from ``W_V0`` (at its start) to ``W_VA`` on
-``[0, W_SJ)``, then from ``W_VB`` to ``W_V1`` (at its end) on ``[W_SJ, dt]``: the split is
-the first event inside the step (``W_SJ = dt``, ``W_VA = W_VB = W_V1``: none), so that a front
+W_NSEG = 4
+W_N = 0
+W_SIZE = 1 + 3 * W_NSEG
+"""A step's wave, as sent or arriving: ``row[W_N]`` straight segments (at most
+:data:`W_NSEG`); segment ``j`` starts at local time ``row[1 + 3 j]`` (0 for the first) with
+the value ``row[2 + 3 j]`` and ends, where the next starts (``dt`` for the last), with
+``row[3 + 3 j]``.  The segments are split where the end's wave jumps or kinks (its events,
+the arriving wave's own splits), so that a front
 the block or the rock sends is carried sharp, not spread over a step."""
-W_SIZE = 5
 
 # the kernel's context: in and out
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
- X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD) = range(12)
-X_SIZE = 12
+ X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
+ X_ON_TOP, X_SPLIT) = range(17)
+X_SIZE = 17
 
 LAT_OK, LAT_CHATTER, LAT_PINCH, LAT_EVENTS = 0, 2, 5, 3
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -427,19 +431,43 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
 
 
 @njit(nrt=False)
+def _open(dep, s, value, tol):
+    """A new segment of the sent wave from local time ``s`` with ``value`` (the current one
+    ends where it is: the caller has set its end value).  Where the wave is continuous (to
+    ``tol``) the current segment goes on (a kink is smoothed over the step: the splits of the
+    waves do not pile up reflection after reflection); a segment of zero length is replaced;
+    with no room left the current one goes on (the jump is spread over it)."""
+    n = int(dep[W_N])
+    if n > 0 and dep[1 + 3 * (n - 1)] == s:
+        dep[2 + 3 * (n - 1)] = value
+        return
+    if n > 0 and abs(value - dep[3 + 3 * (n - 1)]) <= tol:
+        return
+    if n >= W_NSEG:
+        return
+    dep[1 + 3 * n], dep[2 + 3 * n] = s, value
+    dep[W_N] = n + 1
+
+
+@njit(nrt=False)
+def _close(dep, value):
+    """The current segment of the sent wave ends with ``value``."""
+    dep[3 + 3 * (int(dep[W_N]) - 1)] = value
+
+
+@njit(nrt=False)
 def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, events, n_ev,
              n_samp, dep):
     """One end over ``[t + s_from, t + s_to]``, the arriving wave the line from ``a_start`` to
-    ``a_end``: ``(code, wave sent at the end, n_ev)``; the first discontinuity of the
-    sent wave (an event) into ``dep`` unless it has one."""
+    ``a_end``: ``(code, wave sent at the end, n_ev)``; the sent wave's segments into ``dep``
+    (a new one at the start and at each event)."""
     h = s_to - s_from
     a1 = (a_end - a_start) / h if h > 0.0 else 0.0
     s = 0.0
     same = 0
     last_horn = -math.inf
     k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
-    if s_from == 0.0:
-        dep[W_V0] = q0[Q_OUT]
+    _open(dep, s_from, q0[Q_OUT], cx[X_SPLIT])
     while True:
         rem = h - s
         a0 = a_start + a1 * s
@@ -476,6 +504,7 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             _pinched_event(st, kind)
         elif kind == EV_PINCH:      # the top reaching the block that rides the face
             st[S_PHASE] = PH_PINCHED
+            st[S_VEL] = st[S_MASS_V]        # the top takes the block's (the face's) velocity
         else:
             _top_event(ep, st, kind, te)
             if before == PH_CONTACT and kind == EV_HORN:
@@ -491,41 +520,33 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             events[n_ev - 1, V_TOP_MASS_X] = st[S_MASS_X]
         # the law after the event, at its instant
         k0, k1 = _at(where, ep, st, z, a_start + a1 * s, a1, 0.0, te, q0)
-        if dep[W_SJ] < 0.0:
-            dep[W_VA], dep[W_VB], dep[W_SJ] = q[Q_OUT], q0[Q_OUT], s_from + s
-        elif dep[W_SJ] == s_from + s:   # at the split's own instant: the wave after both
-            dep[W_VB] = q0[Q_OUT]
+        _close(dep, q[Q_OUT])
+        _open(dep, s_from + s, q0[Q_OUT], cx[X_SPLIT])
         if s >= h:
             return LAT_OK, q0[Q_OUT], n_ev
 
 
 @njit(nrt=False)
 def _end_step(where, ep, st, z, arr, t, h, q, q0, qm, cx, events, n_ev, n_samp, dep):
-    """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's wave: two
-    lines, split at ``arr[W_SJ]``); the wave it sends into ``dep`` (the same form, split at its
-    first discontinuity): ``(code, n_ev)``; the events into ``events``, which must have room
-    for :data:`STEP_EVENTS` more (the run stops as chattering beyond)."""
-    dep[W_SJ] = -1.0
-    sj = arr[W_SJ]
-    if 0.0 < sj < h:
-        code, out_a, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0,
-                                             sj, q, q0, qm, cx, events, n_ev, n_samp, dep)
+    """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's record,
+    :data:`W_SIZE`); the wave it sends into ``dep`` (the same form): ``(code, n_ev)``; the
+    events into ``events``, which must have room for :data:`STEP_EVENTS` more (the run stops
+    as chattering beyond)."""
+    dep[W_N] = 0.0
+    n_seg = int(arr[W_N])
+    code, out = LAT_OK, 0.0
+    for j in range(n_seg):
+        s0 = arr[1 + 3 * j]
+        s1 = arr[1 + 3 * (j + 1)] if j + 1 < n_seg else h
+        if s1 <= s0:
+            continue
+        if int(dep[W_N]) > 0:
+            _close(dep, out)        # the sent wave up to the arriving one's split
+        code, out, n_ev = _stretch(where, ep, st, z, arr[2 + 3 * j], arr[3 + 3 * j], t, s0,
+                                   s1, q, q0, qm, cx, events, n_ev, n_samp, dep)
         if code != LAT_OK:
             return code, n_ev
-        if dep[W_SJ] < 0.0:     # the arriving wave's split: the sent one's too
-            _at(where, ep, st, z, arr[W_VB], 0.0, 0.0, t + sj, q0)
-            dep[W_VA], dep[W_VB], dep[W_SJ] = out_a, q0[Q_OUT], sj
-        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, sj, h,
-                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
-    elif sj <= 0.0:
-        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_VB], arr[W_V1], t, 0.0, h,
-                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
-    else:
-        code, out_b, n_ev = _stretch(where, ep, st, z, arr[W_V0], arr[W_VA], t, 0.0, h,
-                                             q, q0, qm, cx, events, n_ev, n_samp, dep)
-    dep[W_V1] = out_b
-    if dep[W_SJ] < 0.0:
-        dep[W_VA], dep[W_VB], dep[W_SJ] = out_b, out_b, h
+    _close(dep, out)
     return code, n_ev
 
 
@@ -535,8 +556,9 @@ def _quiet(down, up, half):
     ``N = 2 half`` everywhere, ``v = 0``)."""
     dev = 0.0
     for i in range(down.shape[0]):
-        for c in range(4):
-            dev = max(dev, abs(down[i, c] - half), abs(up[i, c] - half))
+        for w in (down, up):
+            for j in range(int(w[i, W_N])):
+                dev = max(dev, abs(w[i, 2 + 3 * j] - half), abs(w[i, 3 + 3 * j] - half))
     return dev
 
 
@@ -555,9 +577,10 @@ def rod_energy(down, up, k, n, z, dt):
     for j in range(n):
         i = (k - n + j) % m
         for w in (down, up):
-            sj = min(max(w[i, W_SJ], 0.0), dt)
-            e += _line_square(w[i, W_V0], w[i, W_VA], sj) + _line_square(w[i, W_VB],
-                                                                        w[i, W_V1], dt - sj)
+            n_seg = int(w[i, W_N])
+            for j in range(n_seg):
+                s1 = w[i, 1 + 3 * (j + 1)] if j + 1 < n_seg else dt
+                e += _line_square(w[i, 2 + 3 * j], w[i, 3 + 3 * j], s1 - w[i, 1 + 3 * j])
     return e / z
 
 
@@ -583,11 +606,9 @@ def _sample(samples, n_smp, t, st_top, st_foot):
 @njit
 def _static(down, up, half, dt):
     for i in range(down.shape[0]):
-        for c in range(4):
-            down[i, c] = half
-            up[i, c] = half
-        down[i, W_SJ] = dt
-        up[i, W_SJ] = dt
+        for w in (down, up):
+            w[i, :] = 0.0
+            w[i, W_N], w[i, 1], w[i, 2], w[i, 3] = 1.0, 0.0, half, half
 
 
 @njit
@@ -622,6 +643,130 @@ def _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, half, cx):
 
 
 @njit
+def _row_integral(row, dt):
+    """``int`` over its step of a step's wave (its two lines)."""
+    n_seg = int(row[W_N])
+    total = 0.0
+    for j in range(n_seg):
+        s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
+        total += 0.5 * (s1 - row[1 + 3 * j]) * (row[2 + 3 * j] + row[3 + 3 * j])
+    return total
+
+
+@njit
+def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end, cx):
+    """Both ends free (the stem in flight, the block too): the waves reflect whole, so what
+    each end sends repeats every round trip ``T = 2 n dt`` but for ``+-f0`` (the top's force
+    accelerating the stem): ``down[j + 2n] = down[j] + f0``, ``up[j + 2n] = up[j] - f0``.
+    Each end's position is then a quadratic trend plus a part of period ``T``, computed from
+    one virtual round trip.  The first time the block could land (the top's band against
+    its parabola), the foot touch the rock (the foot's band against the surface) or the block
+    reach the horn's band (``|u| <= A`` about the body's parabola) is bounded by quadratics;
+    the whole round trips before it are jumped exactly.  Returns the steps jumped (0:
+    none)."""
+    m = n + 1
+    f0 = ep_top[E_F0]
+    c = 2.0 * f0 / z
+    big_t = 2.0 * n * dt
+    d_top, d_foot, step_max_t, step_max_f = 0.0, 0.0, 0.0, 0.0
+    for i in range(2 * n):
+        if i < n:
+            ia = _row_integral(up[(k - n + i) % m], dt)
+            idd = _row_integral(down[(k - n + i) % m], dt)
+        else:
+            ia = -_row_integral(down[(k + i - 2 * n) % m], dt)
+            idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
+        dt_top = (f0 * dt - 2.0 * ia) / z
+        dt_foot = 2.0 * idd / z
+        d_top += dt_top
+        d_foot += dt_foot
+        step_max_t = max(step_max_t, abs(dt_top))
+        step_max_f = max(step_max_f, abs(dt_foot))
+    # the periodic parts: the positions at the step ends less the trend
+    #   trend(x) = (D / T - c / 2) x + c / (2 T) x^2, the same for both ends
+    res_t, res_f = np.empty(2 * n), np.empty(2 * n)
+    p_top, p_foot = 0.0, 0.0
+    for i in range(2 * n):
+        if i < n:
+            ia = _row_integral(up[(k - n + i) % m], dt)
+            idd = _row_integral(down[(k - n + i) % m], dt)
+        else:
+            ia = -_row_integral(down[(k + i - 2 * n) % m], dt)
+            idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
+        p_top += (f0 * dt - 2.0 * ia) / z
+        p_foot += 2.0 * idd / z
+        j = i + 1.0
+        bend = c * dt * (0.5 * j - j * j / (4.0 * n))
+        res_t[i] = p_top - d_top * j / (2.0 * n) + bend
+        res_f[i] = p_foot - d_foot * j / (2.0 * n) + bend
+    # within a step a position moves by at most a step's displacement
+    margin_t, margin_f = 2.0 * step_max_t, 2.0 * step_max_f
+    g = ep_top[E_GRAV]
+    x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
+    tol = cx[X_TINY_W]
+    lin_t, lin_f, quad = d_top / big_t - 0.5 * c, d_foot / big_t - 0.5 * c, c / (2.0 * big_t)
+    floor = st_foot[S_SURFACE] + st_foot[S_DR]
+    horn = not math.isinf(ep_top[E_HORN])
+    amp, w = ep_top[E_HAMP], ep_top[E_HW]
+    bm, ba = ep_top[E_BODY_M], ep_top[E_BODY_A]
+    # the block's speed against the face, bounded: its within-step margin
+    margin_h = (abs(v0) + abs(st_top[S_BODY_V]) + amp * w) * dt
+    t = k * dt
+    max_trips = (k_end - k) // (2 * n)
+    jumps = 0
+    while jumps < max_trips:
+        clear = True
+        for i in range(2 * n):
+            x = (2 * n * jumps + i + 1) * dt
+            bx = x0 + v0 * x + 0.5 * g * x * x
+            trend = (lin_t + quad * x) * x
+            if st_top[S_W] + trend + res_t[i] - margin_t - bx <= tol:
+                clear = False
+                break
+            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + res_f[i] + margin_f) <= tol:
+                clear = False
+                break
+            if horn:
+                body = (st_top[S_BODY_X] + st_top[S_BODY_V] * x + 0.5 * ba * x * x
+                        if bm > 0.0 else 0.0)
+                face = ep_top[E_HORN] + body - amp * math.cos(w * (t + x) + ep_top[E_HPH])
+                if bx - face - margin_h - (abs(g) + abs(ba)) * x * dt <= tol:
+                    clear = False
+                    break
+        if not clear:
+            break
+        jumps += 1
+    if jumps < 1:
+        return 0
+    # the rows k - n .. k - 1, moved 2 n J steps on
+    shift = 2 * n * jumps
+    old_d, old_u = down.copy(), up.copy()
+    for j in range(k - n, k):
+        src, dst = j % m, (j + shift) % m
+        down[dst, :] = old_d[src, :]
+        up[dst, :] = old_u[src, :]
+        for j in range(int(old_d[src, W_N])):
+            down[dst, 2 + 3 * j] += jumps * f0
+            down[dst, 3 + 3 * j] += jumps * f0
+        for j in range(int(old_u[src, W_N])):
+            up[dst, 2 + 3 * j] -= jumps * f0
+            up[dst, 3 + 3 * j] -= jumps * f0
+    rise = c * big_t * jumps * (jumps - 1) / 2.0
+    st_top[S_W] += jumps * d_top + rise
+    st_foot[S_W] += jumps * d_foot + rise
+    st_top[S_VEL] += jumps * c
+    st_foot[S_VEL] += jumps * c
+    x = jumps * big_t
+    t = k * dt
+    if ep_top[E_BODY_M] > 0.0:
+        b_end, v_end = _body(ep_top, st_top, x, t + x)
+        st_top[S_BODY_X], st_top[S_BODY_V] = b_end, v_end
+    st_top[S_MASS_X] = x0 + v0 * x + 0.5 * g * x * x
+    st_top[S_MASS_V] = v0 + g * x
+    return shift
+
+
+@njit
 def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
         samples, n_smp, budget):
     """Steps ``k0 .. k_end - 1`` of the lattice (``n`` cells, step ``dt``), at most about
@@ -635,6 +780,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     k = k0
     done = 0
     check = 0
+    check_jump = 0
     while k < k_end and done < budget:
         if (cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2
                 and st_top[S_PHASE] != PH_PINCHED):
@@ -658,8 +804,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     saved[:] = st_top
                     n_before = n_ev
                     events = _reserve(events, n_ev + STEP_EVENTS)
-                    still[W_V0], still[W_VA], still[W_VB], still[W_V1] = half, half, half, half
-                    still[W_SJ] = mk * dt
+                    still[W_N], still[1], still[2], still[3] = 1.0, 0.0, half, half
                     code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
                                                    mk * dt, q, q0, qm, cx, events, n_ev, 16,
                                                    dep_top)
@@ -676,6 +821,17 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                         samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
                 if k >= k_end or done >= budget:
                     break
+        if (cx[X_JUMP] > 0.0 and check_jump <= 0 and st_top[S_PHASE] == PH_FREE
+                and st_foot[S_PHASE] == PH_FREE and k * dt >= cx[X_SAMPLE_UNTIL]):
+            check_jump = n // 4
+            jumped = _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt,
+                                  k_end, cx)
+            if jumped > 0:
+                k += jumped
+                done += 1
+                cx[X_JUMPED] += jumped
+                continue
+        check_jump -= 1
         check -= 1
         t = k * dt
         events = _reserve(events, n_ev + 2 * STEP_EVENTS)
@@ -700,6 +856,10 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
         k += 1
         done += 1
         cx[X_STEPS] += 1.0
+        if st_foot[S_PHASE] != PH_FREE:     # where the stepped steps go
+            cx[X_ON_ROCK] += 1.0
+        if st_top[S_PHASE] == PH_CONTACT or st_top[S_PHASE] == PH_PINCHED:
+            cx[X_ON_TOP] += 1.0
         if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
             samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
     return k, events, n_ev, samples, n_smp
@@ -722,6 +882,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     (s) and at the end, with ``quiet_removed``, the energy the quiet jumps took out, in its
     balance; counters ``steps``, ``quiet_steps``, ``quiets``).  Ends: a ``mass`` top in direct
     contact (or its block in flight, a vibrating horn and a free body), a ``rock`` foot.
+    ``p.jump``: the free flights of stem and block are jumped (:func:`_flight_jump`; only
+    past ``p.sample_until``); counter ``jumped_steps``.
     ``p.kernel = "python"`` runs the same functions uncompiled."""
     rod, top, foot = p.rod, p.top, p.foot
     if top.kind != "mass" or not math.isinf(top.contact_stiffness) or top.history:
@@ -744,8 +906,10 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                 z * abs(p.rod_velocity), abs(p.preload), 1e-300)
     cx = np.zeros(X_SIZE)
     cx[X_TINY_F], cx[X_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
+    cx[X_SPLIT] = 1e-9 * scale      # a jump of the sent wave below it is no split
     cx[X_QUIET] = quiet * scale
     cx[X_PRELOAD] = p.preload
+    cx[X_JUMP] = 1.0 if p.jump else 0.0
     every = int(round(p.sample_dt / dt)) if p.sample_dt > 0 else 0
     cx[X_SAMPLE_EVERY] = max(every, 1) if p.sample_dt > 0 else 0
     cx[X_SAMPLE_UNTIL] = p.sample_until
@@ -756,9 +920,9 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
         top_st[R.S_PHASE], top_st[R.S_MASS_X] = R.PH_FREE, -top.gap
     foot_st[R.S_PHASE] = R.PH_K1 if foot.threshold == 0.0 else R.PH_K2
     down, up = np.zeros((cells + 1, W_SIZE)), np.zeros((cells + 1, W_SIZE))
-    down[:, :4], up[:, :4] = 0.5 * (p.preload + z * p.rod_velocity), 0.5 * (p.preload - z
-                                                                          * p.rod_velocity)
-    down[:, W_SJ], up[:, W_SJ] = dt, dt
+    down[:, W_N], up[:, W_N] = 1.0, 1.0
+    down[:, 2:4] = 0.5 * (p.preload + z * p.rod_velocity)
+    up[:, 2:4] = 0.5 * (p.preload - z * p.rod_velocity)
     if p.preload != 0.0:
         R._preload(p, foot_st)
     events = np.zeros((64, R.V_SIZE))
@@ -825,6 +989,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     counters = dict(pieces=0, merged=0, advance=float(foot_st[R.S_ADVANCE]),
                     foot_impulse=float(cx[X_IMPULSE]), steps=int(cx[X_STEPS]),
                     quiet_steps=int(cx[X_QUIET_STEPS]), quiets=int(cx[X_QUIETS]),
+                    jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
+                    steps_on_top=int(cx[X_ON_TOP]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,

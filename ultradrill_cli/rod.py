@@ -1536,7 +1536,8 @@ def _free_end_at(first: np.ndarray, second: np.ndarray, a1: float, b1: float, a2
     return w, v
 
 
-def _first_fall(a: float, b: float, c: float) -> float:
+@njit(nrt=False)
+def _first_fall(a, b, c):
     """The first ``T > 0`` where ``a T^2 + b T + c`` reaches 0 (0 if it is not above 0 at
     0); inf if never."""
     if not c > 0.0:
@@ -1546,11 +1547,12 @@ def _first_fall(a: float, b: float, c: float) -> float:
         return math.inf
     # the roots without cancellation: q = -(b + sign(b) sqrt(disc)) / 2, roots q / a and c / q
     qq = -0.5 * (b + math.copysign(math.sqrt(disc), b))
-    roots = [c / qq] if qq != 0.0 else []
-    if a != 0.0:
-        roots.append(qq / a)
-    pos = [x for x in roots if x > 0.0]
-    return min(pos) if pos else math.inf
+    best = math.inf
+    if qq != 0.0 and c / qq > 0.0:
+        best = c / qq
+    if a != 0.0 and 0.0 < qq / a < best:
+        best = qq / a
+    return best
 
 
 def _free_flight_jump(k, n_win, tau, z, top, ep_top, ep_foot, top_st, foot_st, sent_down,
