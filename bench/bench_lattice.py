@@ -4,9 +4,10 @@ not a test.
 Prints, measured in the same run (CPU times of this process, best of ``--repeat``), the
 prototype's free mass on granite (the default config: body free, the foot radiating), over
 20 and 200 ms of simulated time, and 2 s for the lattice and the rigid stem: events, CPU time
-and the ratios exact / lattice and lattice / rigid; and the lattice's own figures (steps,
-quiet steps, the energy balance error).  The exact solver stops by itself at about 0.22 s
-(chatter), the lattice at the first pinch (about 0.6 s).
+and the ratios exact / lattice and lattice / rigid; the lattice's own figures (steps,
+quiet steps, the energy balance error); and a drill evaluation (``drilling.run_rock``, 18 s
+simulated on granite) on both stems, the figure of issue 14's 5x target.  The exact solver
+stops by itself at about 0.22 s (chatter).
 
     python bench/bench_lattice.py [--repeat N]
 """
@@ -48,6 +49,15 @@ def main(argv=None):
             line += (f"; exact {ex.summary()['simulated_time_s'] * 1e3:.0f} ms simulated, "
                      f"{len(ex.t)} events, {t_e:.3f} s (exact / lattice {t_e / t_l:.1f}x)")
         print(line)
+    # the issue's figure: a drill evaluation (2 s warm-up, 16 s counted) on granite
+    rig_cfg = load_config(None, [])[0]
+    el_cfg = load_config(None, ["stem.model=elastic"])[0]
+    rr, t_rr = best(lambda: drilling.run_rock(rig_cfg), args.repeat)
+    er, t_er = best(lambda: drilling.run_rock(el_cfg), max(1, args.repeat // 3))
+    rate = er.blows.rate_m_s * 6e4
+    print(f"  drill evaluation (18 s simulated, granite): rigid {t_rr:.3f} s, elastic (lattice, "
+          f"32 cells) {t_er:.3f} s: elastic / rigid {t_er / t_rr:.0f}x (issue 14's target 5x); "
+          f"rates {rr.blows.rate_m_s * 6e4:.3f} and {rate:.3f} mm/min")
 
 
 if __name__ == "__main__":

@@ -170,20 +170,21 @@ def test_the_pinched_phase_keeps_the_run_going():
     cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=200 ms",
                              "simulation.impact.body_free=false"])[0]
     params = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0)
-    errs = {}
+    errs, pinches = {}, 0
+    top = params.top
+    w = 2 * math.pi * top.horn_frequency
     for cells in (32, 128):
         res = L.solve(params, cells=cells, quiet=1e-6)
         assert res.status == 0, res.message
         tot = res.ledger["total_energy"]
         errs[cells] = abs(tot[-1] - tot[0]) / res.ledger["horn_work"][-1]
-    ev = res.event_rows
-    entries = np.flatnonzero(ev[:, R.V_PHASE] == L.PH_PINCHED)
-    assert len(entries) >= 1
-    top = params.top
-    w = 2 * math.pi * top.horn_frequency
-    face = top.horn_amplitude * w * np.sin(w * ev[entries, R.V_T] + top.horn_phase)
-    np.testing.assert_allclose(ev[entries, R.V_MASS_V], face, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(ev[entries, R.V_VEL], face, rtol=0, atol=1e-12)
+        ev = res.event_rows
+        entries = np.flatnonzero(ev[:, R.V_PHASE] == L.PH_PINCHED)
+        pinches += len(entries)
+        face = top.horn_amplitude * w * np.sin(w * ev[entries, R.V_T] + top.horn_phase)
+        np.testing.assert_allclose(ev[entries, R.V_MASS_V], face, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ev[entries, R.V_VEL], face, rtol=0, atol=1e-12)
+    assert pinches >= 1
     assert errs[128] < errs[32] / 2 and errs[128] < 0.03, errs
 
 
@@ -231,3 +232,16 @@ def test_the_free_flights_jump_is_the_stepped_run(body_free):
     np.testing.assert_allclose(jumped.event_t[:20], stepped.event_t[:20], rtol=0, atol=1e-12)
     np.testing.assert_allclose(jumped.event_rows[:20, R.V_TOP_MASS_X],
                                stepped.event_rows[:20, R.V_TOP_MASS_X], rtol=0, atol=1e-12)
+
+
+def test_the_elastic_stems_stored_calibration_is_a_fit_of_the_library_data():
+    """``configs/elastic-stem.yaml`` carries the 2 constants fitted on the elastic chain
+    (``udrill drill configs/elastic-stem.yaml --rock all --calibrate``); the digest of the
+    data they were fitted to is that of the library rocks with this config as they are."""
+    from pathlib import Path
+
+    cfg = load_config(str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml"), [])[0]
+    assert cfg.stem.model == "elastic"
+    cfgs = [drilling._with_rock(cfg, r) for r in drilling.all_rocks()]
+    assert cfg.calibration.data_key == drilling.data_key(cfgs)
+    assert set(cfg.calibration.leave_one_out) == {c.rock.name for c in cfgs}

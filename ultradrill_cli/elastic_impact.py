@@ -37,7 +37,9 @@ KINDS = {("top", "contact"): "stem", ("top", "separation"): "release", ("top", "
          ("top", "horn_release"): "horn_release", ("top", "pinch"): "pinch"}
 """The rod solver's events as the free mass's event kinds: ``stem`` the block landing on the
 stem's top, ``release`` its leaving it, ``horn_release`` its leaving the horn it rode,
-``pinch`` the stem carrying it up to the horn (the run stops there)."""
+``pinch`` the stem carrying it up to the horn (the exact solver stops there; on the lattice the
+pinched phase begins).  On the lattice, from the pinched phase, ``release`` is the top leaving
+the block on the face and ``horn_release`` the face leaving it on the top."""
 
 STATUS = {0: 0, 3: 1, 4: 2, 2: 4, 1: 2, 5: 3}
 """The rod solver's status -> the impact solver's (result.MESSAGES["impact"]); its piece cap
@@ -268,7 +270,10 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
     m = cfg.free_mass.mass
     a, w = float(horn.amplitude_m), 2 * math.pi * float(horn.frequency_hz)
     phase0 = params.top.horn_phase
-    body_v = _body_at(rows[:, R.V_T], rows[top], params)[1]
+    # the body's velocity at each event: the lattice records it (its pinched phase carries
+    # the body on (M69)); the exact solver's from its top events' rows
+    body_v = (rows[:, R.V_BODY_V] if solver == "lattice"
+              else _body_at(rows[:, R.V_T], rows[top], params)[1])
     udot = -(body_v + a * w * np.sin(w * rows[:, R.V_T] + phase0))     # the face's, z up
     horn_ev = kinds == "horn"
     ydot_after = -mass_v
@@ -278,8 +283,11 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
     before = np.concatenate([[-1], last[:-1]]).astype(int) if len(t) else np.zeros(0, int)
     v_prev = np.where(before >= 0, mass_v[np.maximum(before, 0)], params.top.velocity)
     t_prev = np.where(before >= 0, rows[np.maximum(before, 0), R.V_T], 0.0)
-    ydot_before = np.where(horn_ev, -(v_prev + params.top.gravity * (rows[:, R.V_T] - t_prev)),
-                           ydot_after)
+    if solver == "lattice":     # it records the block's velocity before each horn strike
+        ydot_before = np.where(horn_ev, -rows[:, R.V_VALUE], ydot_after)
+    else:
+        ydot_before = np.where(horn_ev, -(v_prev + params.top.gravity
+                                          * (rows[:, R.V_T] - t_prev)), ydot_after)
     impulse = np.where(horn_ev, m * (ydot_after - ydot_before), 0.0)
     de = np.where(horn_ev, 0.5 * m * (ydot_after ** 2 - ydot_before ** 2), 0.0)
     surface = _carry(~top, rows[:, R.V_SURFACE])
@@ -332,7 +340,8 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
         rock_surface=x_surface - surface,
         t_samples=ts + t0, x_samples=x0 - smp.get("top_w", nothing),
         y_samples=x0 - smp.get("mass_X", nothing),
-        u_samples=a * np.cos(w * ts + phase0) - _body_at(ts, rows[top], params)[0],
+        u_samples=a * np.cos(w * ts + phase0) - (smp["body_x"] if "body_x" in smp
+                                                 else _body_at(ts, rows[top], params)[0]),
         rock_force_samples=smp.get("foot_N", nothing), top_force_samples=smp.get("top_N", nothing),
         figures=figures, rod=res)
 

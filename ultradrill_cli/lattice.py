@@ -6,30 +6,32 @@ every transit of every wave, hundreds of microseconds each, far too slow for the
 drill evaluation.  This solver is the same model on a *characteristic lattice*:
 
 * the rod is cut into ``cells`` equal parts; the time step is ``dt = tau / cells``, so that a
-  wave leaving one end at a grid time arrives at the other exactly ``cells`` steps later.  The
-  waves sent by each end are kept as their values at the grid times (ring buffers) and read
-  back as the straight line between two grid values: inside the rod nothing is approximated
-  but this interpolation;
-* at each end, on each step, the end's law with the arriving wave a straight line is a linear
-  ODE of order 0 or 1 solved in closed form (``y' = -lam y + alpha + beta s``); events (the
-  block landing and leaving, the horn, the rock's branches, the foot leaving and touching) are
-  roots of those closed forms, found by sampling the step at its middle and end and bisecting;
-  the state after an event is the rod solver's own (:func:`rod._top_event`,
-  :func:`rod._foot_event`, the same functions), and so are the horn, the free body and the
-  riding block (:func:`rod._horn_face`, :func:`rod._body`);
+  wave leaving one end at a grid time arrives at the other exactly ``cells`` steps later.  What
+  each end sends over a step is kept as a record of up to :data:`W_NSEG` straight segments,
+  split where the sent wave jumps (ring buffers of records): inside the rod nothing is
+  approximated but these straight lines;
+* at each end, on each segment, the end's law with the arriving wave a straight line is a
+  linear ODE of order 0 or 1 solved in closed form (``y' = -lam y + alpha + beta s``; the
+  pinched top's (M69) with the tip's vibration too); events (the block landing and leaving,
+  the horn, the rock's branches, the foot leaving and touching) are roots of those closed
+  forms, found by sampling and bisecting; the state after an event is the rod solver's own
+  (:func:`rod._top_event`, :func:`rod._foot_event`, the same functions), and so are the horn,
+  the free body and the riding block (:func:`rod._horn_face`, :func:`rod._body`);
+* the block held between the face and the top is the *pinched* phase (:data:`PH_PINCHED`):
+  the top moves with the face (the exact solver stops there);
+* free flights are jumped (:func:`_flight_jump`): with both ends free what each end sends
+  repeats every round trip but for the top's force, so whole round trips are moved on in
+  closed form, exactly, up to the first step where the block could reach the top or the
+  horn, or the foot the rock;
 * *quiet* phases are jumped: while the foot rests on the rock's elastic line, the block is off
-  the top and every wave in the rod is within ``quiet`` (of the force scale) of the static
-  state, the rod is set to that state exactly (the energy this removes is booked,
-  ``quiet_removed``) and only the block and the body are followed, in closed form, until the
-  block comes back to the top.
+  the top (or at rest on it) and every wave in the rod is within ``quiet`` (of the force
+  scale) of the static state, the rod is set to that state exactly (the energy this removes is
+  booked, ``quiet_removed``) and only the block and the body are followed until the block
+  comes back to the top.
 
-The discretisation converges to the exact solver as ``cells`` grows (tests/test_lattice.py:
-a blow's peak force, contact time and rebound, first order where a wave front is cut by a step,
-second order on smooth waves); ``quiet`` -> 0 turns the jump off.  What the lattice adds to
-the chain: a horn striking the block *on* the stem's top is eq. 11 (or 14, body free) on the
-block, whose contact with the top then carries the velocity jump into the rod as a wave (the
-exact solver stops there as a pinch); the block held between face and top (it would strike the
-face again within ``zeno_time``) is still a pinch, and stops the run.
+The discretisation converges to the exact solver at second order as ``cells`` grows
+(tests/test_lattice.py: a blow's peak force, release, rebound and depth, and the energy
+ledger); ``quiet`` -> 0 turns the quiet jump off, ``RodParams.jump`` the flights' jump.
 
 SI units, positions and velocities down the rod (the rod solver's conventions, (M60)):
 ``N = f + g``, ``v = (f - g) / Z``, ``f`` sent down by the top, ``g`` up by the foot.
@@ -90,6 +92,8 @@ from .rod import (
     S_SURFACE,
     S_VEL,
     S_W,
+    V_BODY_V,
+    V_BODY_X,
     V_KIND,
     V_T,
     V_TOP_MASS_V,
@@ -129,18 +133,19 @@ the block or the rock sends is carried sharp, not spread over a step."""
 # the kernel's context: in and out
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
- X_ON_TOP, X_SPLIT) = range(17)
-X_SIZE = 17
+ X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW) = range(20)
+X_SIZE = 20
 
-LAT_OK, LAT_CHATTER, LAT_PINCH, LAT_EVENTS = 0, 2, 5, 3
+LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
 
 BISECTIONS = 60
 STEP_EVENTS = 64
 """Events one end may have in one step (or one quiet transit); beyond, the run stops as
 chattering."""
-SAMPLE_COLUMNS = 5
-"""A sample row: time, top displacement, block position, foot force, block-top force."""
+SAMPLE_COLUMNS = 6
+"""A sample row: time, top displacement, block position, foot force, block-top force, the
+transducer body's displacement."""
 
 
 @njit(nrt=False)
@@ -242,11 +247,12 @@ def _pinched_at(ep, st, z, a0, a1, s, t0, q):
         pc, qs = -m * amp * w * w / big, -z * amp * w / big
         den = lam * lam + w * w
         c1, s1 = (lam * pc - w * qs) / den, (lam * qs + w * pc) / den
+        wave = ((c1 * (math.sin(th) - math.sin(th0)) - s1 * (math.cos(th) - math.cos(th0))) / w
+                if w > 0.0 else 0.0)
         y, iy = _expo(st[S_BODY_V] - (c1 * math.cos(th0) + s1 * math.sin(th0)), lam, alpha,
                       beta, s)
         u = y + c1 * math.cos(th) + s1 * math.sin(th)
-        b = st[S_BODY_X] + iy + (c1 * (math.sin(th) - math.sin(th0))
-                                 - s1 * (math.cos(th) - math.cos(th0))) / w
+        b = st[S_BODY_X] + iy + wave
         du = -lam * u + alpha + beta * s + pc * math.cos(th) + qs * math.sin(th)
     v = u + vv
     x = ep[E_HORN] + b - amp * math.cos(th)
@@ -267,8 +273,12 @@ def _pinch(ep, st, t):
     v, bv = st[S_MASS_V], st[S_BODY_V]
     common = (m * (v - vib) + mb * bv) / (m + mb) if mb > 0.0 else 0.0
     mu = m * mb / (m + mb) if mb > 0.0 else m
-    st[S_HORN_LOSS] += 0.5 * mu * (v - vib - bv) * (v - vib - bv)
-    st[S_MASS_V], st[S_BODY_V] = common + vib, common
+    loss = 0.5 * mu * (v - vib - bv) * (v - vib - bv)
+    vp, bp = common + vib, common
+    # the face's work in the merge: what block and body gained, and the loss (as eq. 11's)
+    st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + 0.5 * mb * (bp * bp - bv * bv) + loss
+    st[S_HORN_LOSS] += loss
+    st[S_MASS_V], st[S_BODY_V] = vp, bp
     st[S_VEL] = st[S_MASS_V]                # the top moves with the block
     st[S_PHASE] = PH_PINCHED
 
@@ -358,7 +368,7 @@ def _commit(where, ep, st, q, s, t0, q0, qm, cx):
             st[S_BODY_X], st[S_BODY_V] = b_end, v_end
         st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
     elif st[S_PHASE] != PH_FREE:
-        st[S_PEAK] = _larger(st[S_PEAK], _larger(q[Q_N], qm[Q_N]))
+        st[S_PEAK] = _larger(st[S_PEAK], _larger(q0[Q_N], _larger(q[Q_N], qm[Q_N])))
         # the dashpot's work c int v^2 and the force's impulse (Simpson)
         st[S_RADIATED] += ep[E_DAMP] * s / 6.0 * (q0[Q_VEL] * q0[Q_VEL] + 4.0 * qm[Q_VEL]
                                                   * qm[Q_VEL] + q[Q_VEL] * q[Q_VEL])
@@ -465,7 +475,6 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
     a1 = (a_end - a_start) / h if h > 0.0 else 0.0
     s = 0.0
     same = 0
-    last_horn = -math.inf
     k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
     _open(dep, s_from, q0[Q_OUT], cx[X_SPLIT])
     while True:
@@ -492,10 +501,12 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             same = 0
         s += r
         te = t + s_from + s
-        if n_ev >= events.shape[0]:
+        if n_ev >= cx[X_EVENT_CAP]:
             return LAT_CHATTER, q[Q_OUT], n_ev      # more events in one step than room
         events[n_ev, V_T], events[n_ev, V_WHERE] = te, where
-        events[n_ev, V_KIND], events[n_ev, V_VALUE] = kind, st[S_N]
+        # the value: the end's force, at a horn strike the block's velocity before it (m/s)
+        events[n_ev, V_KIND] = kind
+        events[n_ev, V_VALUE] = st[S_MASS_V] if kind == EV_HORN else st[S_N]
         n_ev += 1
         before = st[S_PHASE]
         if where == WHERE_FOOT:
@@ -508,11 +519,11 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
         else:
             _top_event(ep, st, kind, te)
             if before == PH_CONTACT and kind == EV_HORN:
-                if st[S_PHASE] == PH_ON_HORN or te - last_horn <= ep[E_ZENO]:
+                if st[S_PHASE] == PH_ON_HORN or te - cx[X_LAST_HORN] <= ep[E_ZENO]:
                     # struck on the top and held against the face (stuck to it, or struck
                     # again within zeno_time): pinched
                     _pinch(ep, st, te)
-                last_horn = te
+                cx[X_LAST_HORN] = te
         _event_state(events, n_ev - 1, st)
         if where == WHERE_TOP:
             events[n_ev - 1, V_TOP_W], events[n_ev - 1, V_TOP_VEL] = st[S_W], st[S_VEL]
@@ -599,7 +610,9 @@ def _sample(samples, n_smp, t, st_top, st_foot):
     samples = _room(samples, n_smp)
     samples[n_smp, 0], samples[n_smp, 1] = t, st_top[S_W]
     samples[n_smp, 2], samples[n_smp, 3] = st_top[S_MASS_X], st_foot[S_N]
-    samples[n_smp, 4] = st_top[S_N] if st_top[S_PHASE] == PH_CONTACT else 0.0
+    on_top = st_top[S_PHASE] == PH_CONTACT or st_top[S_PHASE] == PH_PINCHED
+    samples[n_smp, 4] = st_top[S_N] if on_top else 0.0
+    samples[n_smp, 5] = st_top[S_BODY_X]
     return samples, n_smp + 1
 
 
@@ -654,6 +667,16 @@ def _row_integral(row, dt):
 
 
 @njit
+def _row_spread(row):
+    """The spread (max - min) of a step's wave over its segments' ends."""
+    lo, hi = math.inf, -math.inf
+    for j in range(int(row[W_N])):
+        for c in (2 + 3 * j, 3 + 3 * j):
+            lo, hi = min(lo, row[c]), max(hi, row[c])
+    return hi - lo
+
+
+@njit
 def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end, cx):
     """Both ends free (the stem in flight, the block too): the waves reflect whole, so what
     each end sends repeats every round trip ``T = 2 n dt`` but for ``+-f0`` (the top's force
@@ -699,8 +722,18 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         bend = c * dt * (0.5 * j - j * j / (4.0 * n))
         res_t[i] = p_top - d_top * j / (2.0 * n) + bend
         res_f[i] = p_foot - d_foot * j / (2.0 * n) + bend
-    # within a step a position moves by at most a step's displacement
-    margin_t, margin_f = 2.0 * step_max_t, 2.0 * step_max_f
+    # within a step a position leaves the straight line between its step ends by at most
+    # dt times the spread of its velocity over the step (a front inside a step can reverse it)
+    spread_t, spread_f = 0.0, 0.0
+    for i in range(2 * n):
+        if i < n:
+            ra, rd = up[(k - n + i) % m], down[(k - n + i) % m]
+        else:       # what the other end sends meanwhile (a sign and f0: the same spread)
+            ra, rd = down[(k + i - 2 * n) % m], up[(k + i - 2 * n) % m]
+        spread_t = max(spread_t, 2.0 * _row_spread(ra) / z)
+        spread_f = max(spread_f, 2.0 * _row_spread(rd) / z)
+    margin_t = 2.0 * step_max_t + spread_t * dt
+    margin_f = 2.0 * step_max_f + spread_f * dt
     g = ep_top[E_GRAV]
     x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
     tol = cx[X_TINY_W]
@@ -804,6 +837,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     saved[:] = st_top
                     n_before = n_ev
                     events = _reserve(events, n_ev + STEP_EVENTS)
+                    cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
                     still[W_N], still[1], still[2], still[3] = 1.0, 0.0, half, half
                     code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
                                                    mk * dt, q, q0, qm, cx, events, n_ev, 16,
@@ -817,6 +851,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     k += mk
                     done += 1
                     cx[X_QUIET_STEPS] += mk
+                    cx[X_IMPULSE] += 2.0 * half * mk * dt     # the rock holds the static load
                     if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
                         samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
                 if k >= k_end or done >= budget:
@@ -835,6 +870,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
         check -= 1
         t = k * dt
         events = _reserve(events, n_ev + 2 * STEP_EVENTS)
+        cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
         arrive = (k - n) % m
         code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
                                        qm, cx, events, n_ev, 1, dep_top)
@@ -842,12 +878,14 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
             cx[X_STATUS] = code
             return k, events, n_ev, samples, n_smp
         n_top = n_ev
+        cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
         code, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
                                        q0, qm, cx, events, n_ev, 1, dep_foot)
         for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
             events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]
             events[i, V_TOP_MASS_V] = st_top[S_MASS_V]
             events[i, V_TOP_MASS_X] = st_top[S_MASS_X]
+            events[i, V_BODY_X], events[i, V_BODY_V] = st_top[S_BODY_X], st_top[S_BODY_V]
         if code != LAT_OK:
             cx[X_STATUS] = code
             return k, events, n_ev, samples, n_smp
@@ -984,7 +1022,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     ev = ev[np.argsort(ev[:, R.V_T], kind="stable")]
     smp = samples[:n_smp]
     sample_dict = ({"t": smp[:, 0], "top_w": smp[:, 1], "mass_X": smp[:, 2],
-                    "foot_N": smp[:, 3], "top_N": smp[:, 4]} if every else {})
+                    "foot_N": smp[:, 3], "top_N": smp[:, 4], "body_x": smp[:, 5]}
+                   if every else {})
     empty = R.EndPieces(np.zeros((0, 2)), (), 0, p.kernel)
     counters = dict(pieces=0, merged=0, advance=float(foot_st[R.S_ADVANCE]),
                     foot_impulse=float(cx[X_IMPULSE]), steps=int(cx[X_STEPS]),

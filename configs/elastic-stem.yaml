@@ -1,0 +1,42 @@
+# The prototype with its stem as an elastic rod (docs/model.md 5.7.3-5.7.4): the free mass on
+# a 1-D steel rod carrying stress waves, on the characteristic lattice in `udrill drill`.
+# The drill's constants (calibration:) are those of `udrill drill configs/elastic-stem.yaml
+# --rock all --calibrate`, fitted on this chain with the frozen rock data, 2 constants
+# (docs/calibration.md, "The elastic stem"). The fit runs the chain some thousands of times,
+# so its counted window is 8 s (1 s warm-up) and its scan of the threshold factor steps by 1;
+# the rigid chain's fit uses 16 s and steps of 0.5.
+extends: prototype
+name: elastic-stem
+description: the prototype, its stem an elastic rod (the lattice), constants fitted on it
+stem:
+  model: elastic
+simulation:
+  drill:
+    duration: 8 s
+    warmup: 1 s
+    fit_beta_step: 1.0
+# written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
+# (2026-12-16, the lattice at 32 cells; 7 min on 2 cores)
+calibration:
+  threshold_factor: 1.0
+  crushing_factor: 153595.8540664942
+  leave_one_out:
+    red brick:
+      threshold_factor: 1.0
+      crushing_factor: 186290.6246763234
+    sandstone:
+      threshold_factor: 1.0
+      crushing_factor: 175643.86170464702
+    melaleuca stone:
+      threshold_factor: 2.0
+      crushing_factor: 75336.16608359173
+    marble:
+      threshold_factor: 1.0
+      crushing_factor: 117732.13501762187
+    green rock:
+      threshold_factor: 1.0
+      crushing_factor: 156662.03129766983
+    granite:
+      threshold_factor: 1.0
+      crushing_factor: 122375.80339297252
+  data_key: 496495b3ff9e07e3
