@@ -140,7 +140,7 @@ LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
 
 BISECTIONS = 60
-STEP_EVENTS = 64
+STEP_EVENTS = 4096
 """Events one end may have in one step (or one quiet transit); beyond, the run stops as
 chattering."""
 SAMPLE_COLUMNS = 6
