@@ -16,27 +16,27 @@ simulation:
     warmup: 1 s
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-16, the lattice at 32 cells; 7 min on 2 cores)
+# (2026-12-16, the lattice at 32 cells; about 6 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 153595.8540664942
+  crushing_factor: 153766.12243257576
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 186290.6246763234
+      crushing_factor: 184157.96884147602
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 175643.86170464702
+      crushing_factor: 175376.87544100234
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 75336.16608359173
+      crushing_factor: 75255.74007574086
     marble:
       threshold_factor: 1.0
-      crushing_factor: 117732.13501762187
+      crushing_factor: 117595.80437043845
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 156662.03129766983
+      crushing_factor: 156974.3429313066
     granite:
       threshold_factor: 1.0
-      crushing_factor: 122375.80339297252
+      crushing_factor: 120933.4380221843
   data_key: 496495b3ff9e07e3
