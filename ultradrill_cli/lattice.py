@@ -691,7 +691,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     f0 = ep_top[E_F0]
     c = 2.0 * f0 / z
     big_t = 2.0 * n * dt
-    d_top, d_foot, step_max_t, step_max_f = 0.0, 0.0, 0.0, 0.0
+    # each end's displacement over each step of the next round trip: what arrives is in the
+    # records for the first n steps, and what the other end sends meanwhile after that
+    step_t, step_f = np.empty(2 * n), np.empty(2 * n)
     for i in range(2 * n):
         if i < n:
             ia = _row_integral(up[(k - n + i) % m], dt)
@@ -699,25 +701,17 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         else:
             ia = -_row_integral(down[(k + i - 2 * n) % m], dt)
             idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
-        dt_top = (f0 * dt - 2.0 * ia) / z
-        dt_foot = 2.0 * idd / z
-        d_top += dt_top
-        d_foot += dt_foot
-        step_max_t = max(step_max_t, abs(dt_top))
-        step_max_f = max(step_max_f, abs(dt_foot))
+        step_t[i] = (f0 * dt - 2.0 * ia) / z
+        step_f[i] = 2.0 * idd / z
+    d_top, d_foot = step_t.sum(), step_f.sum()
+    step_max_t, step_max_f = np.abs(step_t).max(), np.abs(step_f).max()
     # the periodic parts: the positions at the step ends less the trend
     #   trend(x) = (D / T - c / 2) x + c / (2 T) x^2, the same for both ends
     res_t, res_f = np.empty(2 * n), np.empty(2 * n)
     p_top, p_foot = 0.0, 0.0
     for i in range(2 * n):
-        if i < n:
-            ia = _row_integral(up[(k - n + i) % m], dt)
-            idd = _row_integral(down[(k - n + i) % m], dt)
-        else:
-            ia = -_row_integral(down[(k + i - 2 * n) % m], dt)
-            idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
-        p_top += (f0 * dt - 2.0 * ia) / z
-        p_foot += 2.0 * idd / z
+        p_top += step_t[i]
+        p_foot += step_f[i]
         j = i + 1.0
         bend = c * dt * (0.5 * j - j * j / (4.0 * n))
         res_t[i] = p_top - d_top * j / (2.0 * n) + bend
@@ -1005,13 +999,10 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
             if cx[X_STATUS] != 0:
                 status = int(cx[X_STATUS])
                 break
-            if n_ev >= p.max_events:
-                status = 3
+            status = R.limit_reached(n_ev, p, wall0)
+            if status:
                 break
             now = time.perf_counter()
-            if now - wall0 > p.max_wall_s:
-                status = 4
-                break
             if progress is not None and now - wall_note > 0.2:
                 progress(k * dt, n_ev)
                 wall_note = now

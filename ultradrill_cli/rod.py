@@ -1690,6 +1690,16 @@ def _shifted(rows: np.ndarray, tau: float) -> np.ndarray:
     return out
 
 
+def limit_reached(n_events: int, p: RodParams, wall0: float) -> int:
+    """A run's stop on its limits: 3 once it has ``p.max_events`` events, 4 once it has run
+    ``p.max_wall_s`` of wall time since ``wall0`` (``time.perf_counter``), else 0."""
+    if n_events >= p.max_events:
+        return 3
+    if time.perf_counter() - wall0 > p.max_wall_s:
+        return 4
+    return 0
+
+
 def solve(p: RodParams, progress=None) -> RodResult:
     """Waves in the rod between its two ends (docs/model.md 5.7).
 
@@ -1849,13 +1859,10 @@ def solve(p: RodParams, progress=None) -> RodResult:
         if n_pieces > p.max_pieces:
             status = 1
             break
-        if n_events >= p.max_events:
-            status = 3
+        status = limit_reached(n_events, p, wall0)
+        if status:
             break
         now = time.perf_counter()
-        if now - wall0 > p.max_wall_s:
-            status = 4
-            break
         if progress is not None and now - wall_note > 0.2:
             progress(t1, n_events)
             wall_note = now
