@@ -245,3 +245,46 @@ def test_the_elastic_stems_stored_calibration_is_a_fit_of_the_library_data():
     cfgs = [drilling._with_rock(cfg, r) for r in drilling.all_rocks()]
     assert cfg.calibration.data_key == drilling.data_key(cfgs)
     assert set(cfg.calibration.leave_one_out) == {c.rock.name for c in cfgs}
+
+
+def test_the_pinched_law_against_a_numerical_integration():
+    """(M69) in closed form (``lattice._pinched_at``) against scipy's integration of the same
+    ODE, ``(M_b + m) b'' = M_b a_b + m g + f0 - 2 a(s) - Z (b' + u') - m u''``, the arriving wave
+    a straight line, over a step of several microseconds: the body's displacement and velocity
+    to 1e-10 of their scale, and the face's force H from the block's equation."""
+    from scipy.integrate import solve_ivp
+
+    from ultradrill_cli.jit import python_twin
+
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=9.81, gap=1e-4,
+                horn_gap=1e-4, horn_amplitude=22e-6, horn_frequency=16140.0, horn_phase=0.7,
+                body_mass=0.4, body_acceleration=15.0)
+    ep = R._end_params(top, None)
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_BODY_X], st[R.S_BODY_V] = L.PH_PINCHED, 2e-6, -0.3
+    a0, a1, t0 = 40.0, -3e6, 1.3e-4
+    q = np.zeros(L.Q_SIZE)
+    m, mb, amp, w, ph = 0.005, 0.4, 22e-6, 2 * math.pi * 16140.0, 0.7
+
+    def rhs(s, y):
+        th = w * (t0 + s) + ph
+        a = a0 + a1 * s
+        du_vib, dd_vib = amp * w * math.sin(th), amp * w * w * math.cos(th)
+        acc = (mb * 15.0 + m * 9.81 + F0 - 2 * a - Z * (y[1] + du_vib) - m * dd_vib) / (mb + m)
+        return [y[1], acc]
+
+    span = 5e-6
+    sol = solve_ivp(rhs, (0.0, span), [2e-6, -0.3], rtol=1e-12, atol=1e-16, dense_output=True)
+    pinched = python_twin(L._pinched_at)
+    for s in np.linspace(0.0, span, 7):
+        pinched(ep, st, Z, a0, a1, s, t0, q)
+        b, u = sol.sol(s)
+        assert q[L.Q_BX] == pytest.approx(b, abs=1e-10 * 1e-6)
+        assert q[L.Q_BV] == pytest.approx(u, abs=1e-10 * 0.3)
+        th = w * (t0 + s) + ph
+        v = u + amp * w * math.sin(th)
+        c = Z * v + 2 * (a0 + a1 * s) - F0
+        acc = rhs(s, [b, u])[1]
+        h = m * (acc + amp * w * w * math.cos(th)) - m * 9.81 + c
+        assert q[L.Q_G0] == pytest.approx(c, rel=1e-9)
+        assert q[L.Q_G1] == pytest.approx(h, rel=1e-6, abs=1e-6)
