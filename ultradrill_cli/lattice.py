@@ -265,9 +265,11 @@ def _pinched_at(ep, st, z, a0, a1, s, t0, q):
 
 
 @njit(nrt=False)
-def _pinch(ep, st, t):
-    """The block on the top held against the face: it takes the face's velocity (with a free
-    body, block and body merge, momentum kept); the loss is booked with the horn's."""
+def _stick(ep, st, t, phase):
+    """The block stuck to the face, ``phase`` after: held against it on the top (pinched), or
+    its impacts on it accumulating at one instant (riding): it takes the face's velocity (with
+    a free body, block and body merge, momentum kept); the loss is booked with the horn's, and
+    what block and body gained as the horn's work (as eq. 11's)."""
     m, mb = ep[E_MASS], ep[E_BODY_M]
     vib = ep[E_HAMP] * ep[E_HW] * math.sin(ep[E_HW] * t + ep[E_HPH])
     v, bv = st[S_MASS_V], st[S_BODY_V]
@@ -279,8 +281,9 @@ def _pinch(ep, st, t):
     st[S_HORN_WORK] += 0.5 * m * (vp * vp - v * v) + 0.5 * mb * (bp * bp - bv * bv) + loss
     st[S_HORN_LOSS] += loss
     st[S_MASS_V], st[S_BODY_V] = vp, bp
-    st[S_VEL] = st[S_MASS_V]                # the top moves with the block
-    st[S_PHASE] = PH_PINCHED
+    if phase == PH_PINCHED:
+        st[S_VEL] = st[S_MASS_V]            # the top moves with the block
+    st[S_PHASE] = phase
 
 
 @njit(nrt=False)
@@ -518,11 +521,15 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             st[S_VEL] = st[S_MASS_V]        # the top takes the block's (the face's) velocity
         else:
             _top_event(ep, st, kind, te)
+            if before == PH_FREE and kind == EV_HORN and same >= 1 and st[S_PHASE] == PH_FREE:
+                # impacts on the face accumulating at one instant (where the zeno rule's
+                # condition sits on its edge): the block rides the face (M15)-(M17)
+                _stick(ep, st, te, PH_ON_HORN)
             if before == PH_CONTACT and kind == EV_HORN:
                 if st[S_PHASE] == PH_ON_HORN or te - cx[X_LAST_HORN] <= ep[E_ZENO]:
                     # struck on the top and held against the face (stuck to it, or struck
                     # again within zeno_time): pinched
-                    _pinch(ep, st, te)
+                    _stick(ep, st, te, PH_PINCHED)
                 cx[X_LAST_HORN] = te
         _event_state(events, n_ev - 1, st)
         if where == WHERE_TOP:
