@@ -11,6 +11,8 @@ description: the prototype, its stem an elastic rod (the lattice), constants fit
 stem:
   model: elastic
 simulation:
+  impact:
+    stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
   drill:
     duration: 8 s
     warmup: 1 s
