@@ -683,6 +683,17 @@ def _row_spread(row):
     return hi - lo
 
 
+@njit(nrt=False)
+def _quad_min(a, b, c, xa, xb):
+    """The least of ``a x^2 + b x + c`` on ``[xa, xb]``."""
+    lo = min(a * xa * xa + b * xa + c, a * xb * xb + b * xb + c)
+    if a > 0.0:
+        xv = -b / (2.0 * a)
+        if xa < xv < xb:
+            lo = min(lo, a * xv * xv + b * xv + c)
+    return lo
+
+
 @njit
 def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end, cx):
     """Both ends free (the stem in flight, the block too): the waves reflect whole, so what
@@ -748,7 +759,22 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     t = k * dt
     max_trips = (k_end - k) // (2 * n)
     jumps = 0
+    lo_t, hi_f = res_t.min(), res_f.max()
+    ab = ep_top[E_BODY_A] if bm > 0.0 else 0.0
     while jumps < max_trips:
+        # first the whole round trip at once: each gap's lower bound (the periodic parts at
+        # their extremes, the faces' band) is a quadratic in x, smallest at an end or vertex
+        xa, xb = 2 * n * jumps * dt, 2 * n * (jumps + 1) * dt
+        land = _quad_min(quad - 0.5 * g, lin_t - v0, st_top[S_W] + lo_t - margin_t - x0, xa, xb)
+        rock = _quad_min(-quad, -lin_f, floor - st_foot[S_W] - hi_f - margin_f, xa, xb)
+        face = math.inf
+        if horn:
+            face = _quad_min(0.5 * (g - ab), v0 - st_top[S_BODY_V],
+                             x0 - ep_top[E_HORN] - st_top[S_BODY_X] - amp, xa, xb) \
+                - margin_h - (abs(g) + abs(ab)) * xb * dt
+        if land > tol and rock > tol and face > tol:
+            jumps += 1
+            continue
         clear = True
         for i in range(2 * n):
             x = (2 * n * jumps + i + 1) * dt
@@ -763,10 +789,13 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             if horn:
                 body = (st_top[S_BODY_X] + st_top[S_BODY_V] * x + 0.5 * ba * x * x
                         if bm > 0.0 else 0.0)
-                face = ep_top[E_HORN] + body - amp * math.cos(w * (t + x) + ep_top[E_HPH])
-                if bx - face - margin_h - (abs(g) + abs(ba)) * x * dt <= tol:
-                    clear = False
-                    break
+                slack = margin_h + (abs(g) + abs(ba)) * x * dt + tol
+                # clear of the face's whole band (no cosine needed), or of the face itself
+                if bx - (ep_top[E_HORN] + body + amp) <= slack:
+                    face = ep_top[E_HORN] + body - amp * math.cos(w * (t + x) + ep_top[E_HPH])
+                    if bx - face <= slack:
+                        clear = False
+                        break
         if not clear:
             break
         jumps += 1
