@@ -331,9 +331,12 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
                         "quiet_removed_j": float(led["quiet_removed"][-1])
                         if len(res.t_win) else 0.0})
     status = STATUS[res.status]
+    why = res.message if res.status else None
+    if why is not None and solver == "exact" and res.status in (2, 5):
+        # what the exact solver stops at, the lattice models (its pinched phase, sticking)
+        why += "; simulation.impact.stem_solver=lattice runs on past it (docs/model.md 5.7.4)"
     return ElasticImpactResult(
-        status=status, message=result_mod.message("impact", status, res.message
-                                                  if res.status else None),
+        status=status, message=result_mod.message("impact", status, why),
         t=t, kind=kinds, x=x0 - top_w, xdot=-top_v, y=x0 - mass_x, ydot=ydot_after,
         impulse=impulse, energy_change=de, stem_energy_change=np.zeros(len(t)),
         rock_peak_force=peak, udot=udot, horn_impulse=impulse,
