@@ -328,6 +328,7 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
         figures.update({"stem_cells": int(c["cells"]), "lattice_step_s": float(c["dt"]),
                         "lattice_steps": int(c["steps"]),
                         "quiet_steps": int(c["quiet_steps"]), "quiet_jumps": int(c["quiets"]),
+                        "split_overflows": int(c["split_overflows"]),
                         "quiet_removed_j": float(led["quiet_removed"][-1])
                         if len(res.t_win) else 0.0})
     status = STATUS[res.status]

@@ -444,19 +444,21 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
 
 
 @njit(nrt=False)
-def _open(dep, s, value, tol):
+def _open(dep, s, value, cx):
     """A new segment of the sent wave from local time ``s`` with ``value`` (the current one
     ends where it is: the caller has set its end value).  Where the wave is continuous (to
-    ``tol``) the current segment goes on (a kink is smoothed over the step: the splits of the
-    waves do not pile up reflection after reflection); a segment of zero length is replaced;
-    with no room left the current one goes on (the jump is spread over it)."""
+    ``cx[X_SPLIT]``) the current segment goes on (a kink is smoothed over the step: the
+    splits of the waves do not pile up reflection after reflection); a segment of zero length
+    is replaced; with no room left the current one goes on (the jump is spread over it,
+    counted in ``cx[X_OVERFLOW]``)."""
     n = int(dep[W_N])
     if n > 0 and dep[1 + 3 * (n - 1)] == s:
         dep[2 + 3 * (n - 1)] = value
         return
-    if n > 0 and abs(value - dep[3 + 3 * (n - 1)]) <= tol:
+    if n > 0 and abs(value - dep[3 + 3 * (n - 1)]) <= cx[X_SPLIT]:
         return
     if n >= W_NSEG:
+        cx[X_OVERFLOW] += 1.0
         return
     dep[1 + 3 * n], dep[2 + 3 * n] = s, value
     dep[W_N] = n + 1
@@ -479,7 +481,7 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
     s = 0.0
     same = 0
     k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
-    _open(dep, s_from, q0[Q_OUT], cx[X_SPLIT])
+    _open(dep, s_from, q0[Q_OUT], cx)
     while True:
         rem = h - s
         a0 = a_start + a1 * s
@@ -539,7 +541,7 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
         # the law after the event, at its instant
         k0, k1 = _at(where, ep, st, z, a_start + a1 * s, a1, 0.0, te, q0)
         _close(dep, q[Q_OUT])
-        _open(dep, s_from + s, q0[Q_OUT], cx[X_SPLIT])
+        _open(dep, s_from + s, q0[Q_OUT], cx)
         if s >= h:
             return LAT_OK, q0[Q_OUT], n_ev
 
@@ -1056,7 +1058,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     foot_impulse=float(cx[X_IMPULSE]), steps=int(cx[X_STEPS]),
                     quiet_steps=int(cx[X_QUIET_STEPS]), quiets=int(cx[X_QUIETS]),
                     jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
-                    steps_on_top=int(cx[X_ON_TOP]),
+                    steps_on_top=int(cx[X_ON_TOP]), split_overflows=int(cx[X_OVERFLOW]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
