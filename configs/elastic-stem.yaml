@@ -18,27 +18,27 @@ simulation:
     warmup: 1 s
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-16, the lattice at 32 cells; about 6 min on 2 cores)
+# (2026-12-16, the lattice at 32 cells with its conservative records; about 6 min on 2 cores)
 calibration:
-  threshold_factor: 1.0
-  crushing_factor: 153766.12243257576
+  threshold_factor: 0.0
+  crushing_factor: 410874.27111087926
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 184157.96884147602
+      crushing_factor: 200764.57628430528
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 175376.87544100234
+      crushing_factor: 186252.09504297448
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 75255.74007574086
+      crushing_factor: 81383.8055019225
     marble:
-      threshold_factor: 1.0
-      crushing_factor: 117595.80437043845
+      threshold_factor: 2.0
+      crushing_factor: 42423.832879829715
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 156974.3429313066
+      crushing_factor: 174933.1184071671
     granite:
-      threshold_factor: 1.0
-      crushing_factor: 120933.4380221843
+      threshold_factor: 0.0
+      crushing_factor: 356357.63270844653
   data_key: 496495b3ff9e07e3

@@ -63,34 +63,63 @@ def test_saint_venant_until_the_first_reflection():
 def test_a_blow_converges_to_the_exact_solver_at_second_order():
     """One blow on granite's law (crushing, removal, the foot radiating): the block's rebound
     and separation, the rock's peak force, the release and the depth removed converge to the
-    exact rod solver's as the cells double, by about 4x per doubling (the fronts the block and
-    the rock send are carried sharp, split inside their step)."""
+    exact rod solver's at second order as the cells grow from 16 to 512 (the fronts the block
+    and the rock send are carried sharp, split inside their step).  The errors change sign
+    with where the fronts fall in their steps, so the order is shown by the envelope: the
+    error times ``cells^2`` is no larger on the finest lattices (128-512) than twice its
+    largest on the coarsest (16-32); at first order it would grow 4 to 32-fold."""
     exact = figures(R.solve(blow()))
     errs = {}
-    for cells in (16, 32, 64, 128):
+    for cells in (16, 24, 32, 128, 256, 512):
         f = figures(L.solve(blow(), cells=cells, quiet=0.0))
         errs[cells] = {k: abs(f[k] - exact[k]) / abs(exact[k]) for k in exact}
     # the separation at the first reflection: the lattice's transport is exact
     assert errs[32]["separation_s"] < 1e-12 and errs[32]["rebound_m_s"] < 1e-10
     for key in ("peak_n", "release_s", "advance_m"):
-        for c in (32, 64):
-            assert errs[2 * c][key] < errs[c][key] / 2.8, (key, c, errs)
+        coarse = max(errs[c][key] * c * c for c in (16, 24, 32))
+        fine = max(errs[c][key] * c * c for c in (128, 256, 512))
+        assert fine < 2.0 * coarse, (key, errs)
     assert errs[32]["peak_n"] < 1.5e-3 and errs[128]["peak_n"] < 1.5e-4
-    assert errs[128]["advance_m"] < 1e-3
+    assert errs[128]["advance_m"] < 1e-5 and errs[128]["release_s"] < 1e-5
 
 
-def test_the_energy_ledger_converges():
-    """The lattice does not conserve energy exactly: what each end sends is a step's straight
-    line through its exact values. The ledger's error (of the block's energy) falls at second
-    order with the cells."""
+def test_the_energy_ledger_closes_to_rounding():
+    """Each step's record carries the exact impulse and energy of what its end sent (the line
+    of the wave's mean and variance, :func:`lattice._settle`), the ends' laws are solved in
+    closed form and the foot's dashpot work is integrated exactly: one blow on granite's law
+    (crushing, removal, radiation) closes its ledger to rounding at any number of cells."""
     e_block = 0.5 * 0.005 * 6.0 ** 2
-    drift = {}
-    for cells in (32, 128):
+    for cells in (8, 32, 128):
         res = L.solve(blow(), cells=cells, quiet=0.0)
         tot = res.ledger["total_energy"]
-        drift[cells] = float(np.max(np.abs(tot - tot[0]))) / e_block
-    assert drift[32] < 1e-2
-    assert drift[128] < drift[32] / 10
+        assert res.ledger["dissipation"][-1] > 0.05 * e_block      # the rock took its share
+        assert res.ledger["radiated"][-1] > 0.05 * e_block
+        assert float(np.max(np.abs(tot - tot[0]))) < 1e-12 * e_block, cells
+
+
+def conservative_chain(duration, **kw):
+    """The block between a still horn (restitution 1, 0.2 mm above the top) and the stem's top,
+    the stem pressed (6 N, gravity) on an elastic rock (no crushing, no radiation)."""
+    top = R.Top(kind="mass", mass=0.005, velocity=1.0, force=F0, gravity=9.81, horn_gap=2e-4,
+                restitution=1.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=math.inf, removal=False, damping=0.0)
+    return R.RodParams(STEEL, top, foot, preload=F0, duration=duration, **kw)
+
+
+def test_energy_is_conserved_over_thousands_of_events():
+    """Nothing dissipates: the block's impacts on the horn and the top, the stem leaving the
+    rock and landing on it, thousands of events in 0.3 s, and the total energy (waves, block,
+    the force's potential, the rock's spring) stays what it was to rounding, at 8 cells as at
+    32; the block's energy goes into the rod's ringing meanwhile (no damping takes it)."""
+    for cells in (8, 32):
+        res = L.solve(conservative_chain(0.3), cells=cells, quiet=0.0)
+        assert res.status == 0, res.message
+        kinds = set(res.event_kind)
+        assert {"horn", "contact", "separation"} <= kinds and len(res.event_t) > 5000
+        assert (res.event_where == "foot").sum() > 100      # the stem leaves the rock, lands
+        tot = res.ledger["total_energy"]
+        assert res.ledger["rod_energy"][-1] > 0.5 * tot[0]
+        assert float(np.max(np.abs(tot - tot[0]))) < 1e-10 * tot[0], cells
 
 
 def test_the_quiet_jump_books_what_it_removes():
@@ -108,7 +137,7 @@ def test_the_quiet_jump_books_what_it_removes():
     assert 0 < abs(removed) < 1e-2 * e_block
     for res in (on, off):
         tot = res.ledger["total_energy"]
-        assert abs(tot[-1] - tot[0]) < 2e-2 * e_block
+        assert abs(tot[-1] - tot[0]) < 1e-11 * e_block
     # the block rests where it rested without the jump
     assert on.event_rows[-1, R.V_MASS_X] == pytest.approx(off.event_rows[-1, R.V_MASS_X],
                                                           abs=1e-9)
@@ -121,6 +150,13 @@ def test_compiled_and_uncompiled_paths_agree_event_by_event():
     b = L.solve(R.RodParams(**{**p.__dict__, "kernel": "python"}), cells=16, quiet=0.0)
     assert list(a.event_kind) == list(b.event_kind) and len(a.event_t) >= 4
     np.testing.assert_allclose(a.event_rows, b.event_rows, rtol=1e-12, atol=1e-18)
+    # and on the conservative chain: hundreds of events, the ledgers too
+    p = conservative_chain(0.03)
+    a = L.solve(p, cells=8, quiet=0.0)
+    b = L.solve(R.RodParams(**{**p.__dict__, "kernel": "python"}), cells=8, quiet=0.0)
+    assert list(a.event_kind) == list(b.event_kind) and len(a.event_t) >= 300
+    np.testing.assert_allclose(a.event_rows, b.event_rows, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(a.ledger["total_energy"], b.ledger["total_energy"], rtol=1e-13)
 
 
 def test_the_chain_on_the_lattice_matches_the_exact_chain_at_first():
@@ -162,7 +198,8 @@ def test_the_pinched_phase_keeps_the_run_going():
     """The body fixed, the block struck on the stem's top and held against the face: the
     pinched phase (the top moving with the face) instead of a stop. At each entry the block
     and the top take the face's velocity (the tip's vibration) to rounding; the run reaches
-    its end, and the ledger's discretisation error falls as the cells grow."""
+    its end, and the ledger closes to rounding (the vibration's work and the moments of what
+    the pinched top sends by 8-point Gauss-Legendre, exact to rounding on a step)."""
     from dataclasses import replace
 
     from ultradrill_cli import elastic_impact
@@ -185,7 +222,7 @@ def test_the_pinched_phase_keeps_the_run_going():
         np.testing.assert_allclose(ev[entries, R.V_MASS_V], face, rtol=0, atol=1e-12)
         np.testing.assert_allclose(ev[entries, R.V_VEL], face, rtol=0, atol=1e-12)
     assert pinches >= 1
-    assert errs[128] < errs[32] / 2 and errs[128] < 0.03, errs
+    assert errs[32] < 1e-12 and errs[128] < 1e-12, errs
 
 
 def test_udrill_drill_runs_the_elastic_stem(tmp_path):
@@ -288,3 +325,33 @@ def test_the_pinched_law_against_a_numerical_integration():
         h = m * (acc + amp * w * w * math.cos(th)) - m * 9.81 + c
         assert q[L.Q_G0] == pytest.approx(c, rel=1e-9)
         assert q[L.Q_G1] == pytest.approx(h, rel=1e-6, abs=1e-6)
+
+
+def test_a_segments_moments_and_inner_peak_against_quadrature():
+    """The exact mean and variance of a line plus ``C exp(-lam s)`` over a segment (what a
+    record stores, :func:`lattice._moments`), on both sides of the series' switch at
+    ``lam r = 0.1``, against scipy's quadrature; its largest inner value against a dense
+    sampling."""
+    from scipy.integrate import quad
+
+    rng = np.random.default_rng(7)
+    for lam in (1e-7, 1e-3, 0.0999, 0.1, 0.1001, 0.7, 3.0, 40.0, 900.0):
+        for _ in range(3):
+            a, b, c = rng.normal(size=3)
+            r = rng.uniform(0.5, 2.0)
+            lam_s = lam / r             # lam r = the tabulated x
+
+            def f(s, a=a, b=b, c=c, lam_s=lam_s):
+                return a + b * s + c * math.exp(-lam_s * s)
+
+            kw = dict(epsabs=1e-16, epsrel=1e-13, limit=200, points=[min(0.5 * r, 5 / lam_s)])
+            mean = quad(f, 0, r, **kw)[0] / r
+            var = quad(lambda s: (f(s) - mean) ** 2, 0, r, **kw)[0] / r
+            m, v = L._moments(f(0), f(r), c, lam_s, r)
+            assert m == pytest.approx(mean, abs=1e-13) and v == pytest.approx(var, abs=1e-13), lam
+            s = np.linspace(0, r, 200001)
+            vals = a + b * s + c * np.exp(-lam_s * s)
+            inner = L._inner_max(f(0), f(r), c, lam_s, r)
+            top = max(f(0), f(r), inner)
+            assert top == pytest.approx(vals.max(), abs=1e-9)
+            assert top >= vals.max() - 1e-12

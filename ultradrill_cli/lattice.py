@@ -8,7 +8,9 @@ drill evaluation.  This solver is the same model on a *characteristic lattice*:
 * the rod is cut into ``cells`` equal parts; the time step is ``dt = tau / cells``, so that a
   wave leaving one end at a grid time arrives at the other exactly ``cells`` steps later.  What
   each end sends over a step is kept as a record of up to :data:`W_NSEG` straight segments,
-  split where the sent wave jumps (ring buffers of records): inside the rod nothing is
+  split where the sent wave jumps (ring buffers of records), each the line with the exact
+  mean and variance of what was sent over it (:func:`_settle`): the waves carry the exact
+  impulse and energy, and the lattice conserves energy to rounding; inside the rod nothing is
   approximated but these straight lines;
 * at each end, on each segment, the end's law with the arriving wave a straight line is a
   linear ODE of order 0 or 1 solved in closed form (``y' = -lam y + alpha + beta s``; the
@@ -30,8 +32,9 @@ drill evaluation.  This solver is the same model on a *characteristic lattice*:
   comes back to the top.
 
 The discretisation converges to the exact solver at second order as ``cells`` grows
-(tests/test_lattice.py: a blow's peak force, release, rebound and depth, and the energy
-ledger); ``quiet`` -> 0 turns the quiet jump off, ``RodParams.jump`` the flights' jump.
+(tests/test_lattice.py: a blow's peak force, release, rebound and depth; the energy ledger
+closes to rounding); ``quiet`` -> 0 turns the quiet jump off, ``RodParams.jump`` the
+flights' jump.
 
 SI units, positions and velocities down the rod (the rod solver's conventions, (M60)):
 ``N = f + g``, ``v = (f - g) / Z``, ``f`` sent down by the top, ``g`` up by the foot.
@@ -113,8 +116,11 @@ from .rod import (
 )
 
 # quantities of an end at a local time (a small array)
-Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1, Q_BX, Q_BV = range(10)
-Q_SIZE = 10
+Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1, Q_BX, Q_BV, Q_LAM, Q_CO, Q_CV, Q_CN = range(14)
+Q_SIZE = 14
+"""``Q_LAM``, ``Q_CO``, ``Q_CV``, ``Q_CN``: on a stretch from ``s = 0`` the sent wave, the
+end's velocity and its force are each a line plus ``C exp(-lam s)``: the rate ``lam`` and the
+three ``C`` (0 where the law is linear), for the exact integrals of :func:`_moments`."""
 
 PH_PINCHED = 5
 """The top's phase with the block held between the horn's face and the stem's top (the
@@ -130,11 +136,19 @@ the value ``row[2 + 3 j]`` and ends, where the next starts (``dt`` for the last)
 the arriving wave's own splits), so that a front
 the block or the rock sends is carried sharp, not spread over a step."""
 
+A_LEN, A_MEAN, A_M2, A_START, A_END, A_PARTS, A_BENT = range(7)
+A_SIZE = 7
+"""The sent wave's current segment, accumulated over its parts (the stretches it spans): its
+length, exact mean and second central moment (combined part by part, Chan's rule), its raw
+values at start and end, its number of parts and whether one is curved or a jump was spread
+over it (a single straight part is kept as it is).  Closed, the segment is stored as the line of that mean and that variance
+(:func:`_settle`): the waves carry each step's impulse and energy exactly."""
+
 # the kernel's context: in and out
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
- X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW) = range(20)
-X_SIZE = 20
+ X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS) = range(22)
+X_SIZE = 22
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -166,6 +180,61 @@ def _expo(y0, lam, alpha, beta, s):
 
 
 @njit(nrt=False)
+def _bow(x):
+    """The moments over ``u`` in [0, 1] of ``phi(u) = exp(-x u)`` less its chord,
+    ``(E phi, cov(u, phi), var phi)``: series below ``x = 0.1`` (to ``x^11``, exact to
+    rounding there), closed forms above."""
+    if x < 0.1:
+        x2 = x * x
+        e1 = x2 * (-1.0 / 12 + x * (1.0 / 24 + x * (-1.0 / 80 + x * (1.0 / 360 + x * (
+            -1.0 / 2016 + x * (1.0 / 13440 + x * (-1.0 / 103680 + x * (1.0 / 907200 + x * (
+                -1.0 / 8870400 + x / 95800320)))))))))
+        cov = x2 * x * (1.0 / 720 + x * (-1.0 / 1440 + x * (1.0 / 5040 + x * (-1.0 / 24192 + x * (
+            1.0 / 145152 + x * (-1.0 / 1036800 + x * (1.0 / 8553600 + x * (
+                -1.0 / 79833600 + x / 830269440))))))))
+        var = x2 * x2 * (1.0 / 720 + x * (-1.0 / 720 + x * (47.0 / 60480 + x * (
+            -19.0 / 60480 + x * (367.0 / 3628800 + x * (-11.0 / 403200 + x * (
+                127.0 / 19958400 - 157.0 * x / 119750400)))))))
+        return e1, cov, var
+    e = math.exp(-x)
+    om = -math.expm1(-x)
+    e1 = om / x - 0.5 * (1.0 + e)
+    cov = (x * x * om - 6.0 * x * (1.0 + e) + 12.0 * om) / (12.0 * x * x)
+    var = (x * x * om * om - 6.0 * x * om * (1.0 + e) + 12.0 * om * om) / (12.0 * x * x)
+    return e1, cov, var
+
+
+@njit(nrt=False)
+def _moments(f0, f1, c, lam, r):
+    """Mean and variance over ``[0, r]`` of ``f`` = a line plus ``c exp(-lam s)``, given by its
+    values ``f0``, ``f1`` at the ends: ``f`` is its chord plus ``c phi(s / r)``, exactly."""
+    d = f1 - f0
+    if c == 0.0 or lam * r == 0.0:
+        return 0.5 * (f0 + f1), d * d / 12.0
+    e1, cov, var = _bow(lam * r)
+    return 0.5 * (f0 + f1) + c * e1, d * d / 12.0 + 2.0 * d * c * cov + c * c * var
+
+
+@njit(nrt=False)
+def _inner_max(f0, f1, c, lam, r):
+    """The largest value of ``f`` (as :func:`_moments`) inside ``(0, r)`` (``-inf`` if it
+    has none there: then it is at an end)."""
+    x = lam * r
+    if c == 0.0 or x == 0.0:
+        return -math.inf
+    # f(u) = f0 + d u + c phi(u), phi(u) = exp(-x u) - 1 + (1 - exp(-x)) u, d = f1 - f0:
+    # f'(u) = d + c (1 - exp(-x) - x exp(-x u)) = 0, a maximum where f'' = c x^2 exp(-x u) < 0
+    om = -math.expm1(-x)
+    w = ((f1 - f0) / c + om) / x           # exp(-x u) at the stationary point
+    if not (w > 0.0) or c * x * x * w > 0.0:
+        return -math.inf                   # no stationary point, or a minimum
+    u = -math.log(w) / x
+    if not (0.0 < u < 1.0):
+        return -math.inf
+    return f0 + (f1 - f0) * u + c * (math.expm1(-x * u) + om * u)
+
+
+@njit(nrt=False)
 def _top_at(ep, st, z, a0, a1, s, t0, q):
     """The top at local time ``s`` of a stretch starting at ``t0`` in state ``st``, the wave
     arriving from below ``a0 + a1 s``; returns the kinds of its two event functions (-1:
@@ -181,8 +250,11 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     if ph == PH_CONTACT:
         m = ep[E_MASS]
         lam = z / m
-        v, x = _expo(st[S_MASS_V], lam, (f0 - 2.0 * a0) / m + g, -2.0 * a1 / m, s)
+        alpha, beta = (f0 - 2.0 * a0) / m + g, -2.0 * a1 / m
+        v, x = _expo(st[S_MASS_V], lam, alpha, beta, s)
         x += st[S_MASS_X]
+        cv = st[S_MASS_V] - (alpha - beta / lam) / lam
+        q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = lam, cv, z * cv, z * cv
         q[Q_N] = z * v + 2.0 * a - f0
         q[Q_VEL], q[Q_W], q[Q_MV], q[Q_MX] = v, x, v, x
         q[Q_OUT] = z * v + a
@@ -193,6 +265,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
             q[Q_G1] = x - _horn_face(ep, st, s, t)
             k1 = EV_HORN
         return k0, k1
+    q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
     q[Q_N] = 0.0
     q[Q_OUT] = f0 - a
     q[Q_VEL] = (f0 - 2.0 * a) / z
@@ -239,6 +312,9 @@ def _pinched_at(ep, st, z, a0, a1, s, t0, q):
     a = a0 + a1 * s
     m, mb = ep[E_MASS], ep[E_BODY_M]
     u, b, du = 0.0, 0.0, 0.0
+    # the exponential's part (the vibration's sinusoids are left to the chord: exact for a
+    # still horn)
+    q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
     if mb > 0.0:
         big = mb + m
         lam = z / big
@@ -249,8 +325,10 @@ def _pinched_at(ep, st, z, a0, a1, s, t0, q):
         c1, s1 = (lam * pc - w * qs) / den, (lam * qs + w * pc) / den
         wave = ((c1 * (math.sin(th) - math.sin(th0)) - s1 * (math.cos(th) - math.cos(th0))) / w
                 if w > 0.0 else 0.0)
-        y, iy = _expo(st[S_BODY_V] - (c1 * math.cos(th0) + s1 * math.sin(th0)), lam, alpha,
-                      beta, s)
+        y0 = st[S_BODY_V] - (c1 * math.cos(th0) + s1 * math.sin(th0))
+        y, iy = _expo(y0, lam, alpha, beta, s)
+        cy = y0 - (alpha - beta / lam) / lam
+        q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = lam, cy, z * cy, z * cy
         u = y + c1 * math.cos(th) + s1 * math.sin(th)
         b = st[S_BODY_X] + iy + wave
         du = -lam * u + alpha + beta * s + pc * math.cos(th) + qs * math.sin(th)
@@ -307,6 +385,7 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     k1r, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
     ph = st[S_PHASE]
     if ph == PH_FREE:
+        q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
         q[Q_N] = 0.0
         q[Q_VEL] = 2.0 * d / z
         q[Q_W] = st[S_W] + 2.0 * (d0 * s + 0.5 * d1 * s * s) / z
@@ -319,16 +398,21 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     zc = z + c
     if ph == PH_K1:
         n0 = st[S_N] if c == 0.0 else k1r * (st[S_W] - st[S_SURFACE] - f_c / k2 + f_c / k1r)
-        n = _expo(n0, k1r / zc, 2.0 * k1r / zc * d0, 2.0 * k1r / zc * d1, s)[0]
+        lam, alpha, beta = k1r / zc, 2.0 * k1r / zc * d0, 2.0 * k1r / zc * d1
+        n = _expo(n0, lam, alpha, beta, s)[0]
         q[Q_W] = st[S_SURFACE] + (f_c / k2 - f_c / k1r + n / k1r)
         q[Q_G0] = 2.0 * d - n
         k0, k1 = EV_UNLOAD, -1
     else:
         n0 = st[S_N] if c == 0.0 else k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
-        n = _expo(n0, k2 / zc, 2.0 * k2 / zc * d0, 2.0 * k2 / zc * d1, s)[0]
+        lam, alpha, beta = k2 / zc, 2.0 * k2 / zc * d0, 2.0 * k2 / zc * d1
+        n = _expo(n0, lam, alpha, beta, s)[0]
         q[Q_W] = st[S_SURFACE] + (st[S_DR] + n / k2)
         q[Q_G1] = envelope_force(_larger(st[S_DMAX], f_c / k2), k1r, k2, f_c) - n
         k0, k1 = EV_RELEASE, EV_CRUSH
+    # the spring's force n = line + cn exp(-lam s); velocity, force and sent wave follow
+    cn = n0 - (alpha - beta / lam) / lam
+    q[Q_LAM], q[Q_CV], q[Q_CN], q[Q_CO] = lam, -cn / zc, cn * z / zc, cn * z / zc
     vel = (2.0 * d - n) / zc
     q[Q_VEL] = vel
     q[Q_N] = n + c * vel
@@ -346,15 +430,11 @@ def _at(where, ep, st, z, a0, a1, s, t0, q):
 
 
 @njit(nrt=False)
-def _commit(where, ep, st, q, s, t0, q0, qm, cx):
-    """The end's state moved to local time ``s`` (its quantities ``q`` there; ``q0``, ``qm`` at
-    0 and ``s / 2``, for the foot's integrals by Simpson's rule)."""
+def _commit(where, ep, st, q, s, t0, q0, cx):
+    """The end's state moved to local time ``s`` (its quantities ``q`` there, ``q0`` at 0; the
+    foot's integrals exact, :func:`_moments`)."""
     if where == WHERE_TOP and st[S_PHASE] == PH_PINCHED:
-        # the vibration's work on the block, H u' (trapezoids), and the body carried along
-        w = ep[E_HW]
-        vv0 = ep[E_HAMP] * w * math.sin(w * t0 + ep[E_HPH])
-        vv1 = ep[E_HAMP] * w * math.sin(w * (t0 + s) + ep[E_HPH])
-        st[S_HORN_WORK] += 0.5 * s * (q0[Q_G1] * vv0 + q[Q_G1] * vv1)
+        # the body carried along (the vibration's work: :func:`_pinched_part`)
         st[S_BODY_X], st[S_BODY_V] = q[Q_BX], q[Q_BV]
         st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
     elif where == WHERE_TOP:
@@ -371,11 +451,13 @@ def _commit(where, ep, st, q, s, t0, q0, qm, cx):
             st[S_BODY_X], st[S_BODY_V] = b_end, v_end
         st[S_MASS_V], st[S_MASS_X] = q[Q_MV], q[Q_MX]
     elif st[S_PHASE] != PH_FREE:
-        st[S_PEAK] = _larger(st[S_PEAK], _larger(q0[Q_N], _larger(q[Q_N], qm[Q_N])))
-        # the dashpot's work c int v^2 and the force's impulse (Simpson)
-        st[S_RADIATED] += ep[E_DAMP] * s / 6.0 * (q0[Q_VEL] * q0[Q_VEL] + 4.0 * qm[Q_VEL]
-                                                  * qm[Q_VEL] + q[Q_VEL] * q[Q_VEL])
-        cx[X_IMPULSE] += s / 6.0 * (q0[Q_N] + 4.0 * qm[Q_N] + q[Q_N])
+        lam = q[Q_LAM]
+        st[S_PEAK] = _larger(st[S_PEAK], _larger(
+            q0[Q_N], _larger(q[Q_N], _inner_max(q0[Q_N], q[Q_N], q[Q_CN], lam, s))))
+        # the dashpot's work c int v^2 and the force's impulse, exactly
+        mv, vv = _moments(q0[Q_VEL], q[Q_VEL], q[Q_CV], lam, s)
+        st[S_RADIATED] += ep[E_DAMP] * s * (mv * mv + vv)
+        cx[X_IMPULSE] += s * _moments(q0[Q_N], q[Q_N], q[Q_CN], lam, s)[0]
     st[S_N], st[S_VEL], st[S_W] = q[Q_N], q[Q_VEL], q[Q_W]
 
 
@@ -405,9 +487,9 @@ def _jumps(kind):
 
 
 @njit(nrt=False)
-def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
+def _fires(where, ep, st, z, a0, a1, h, t0, q, tiny_f, tiny_w, n_samp):
     """The first event on ``(0, h]``: ``(local time, kind)``, ``(-1, -1)`` if none (``q`` then
-    holds the end's quantities at ``h``, ``qm`` at ``h / 2`` for an even ``n_samp``).  The
+    holds the end's quantities at ``h``).  The
     event functions are sampled at ``n_samp`` equal steps and bisected on the first sample
     below ``-tiny`` (a dip between samples is missed: not certified, as the rod solver's)."""
     lo = 0.0
@@ -437,41 +519,115 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, qm, tiny_f, tiny_w, n_samp):
                 if best < 0.0 or b < best:
                     best, kind = b, ke
             return best, kind
-        if 2 * j == n_samp:
-            qm[Q_N], qm[Q_VEL] = q[Q_N], q[Q_VEL]
         lo = s
     return -1.0, -1
 
 
 @njit(nrt=False)
-def _open(dep, s, value, cx):
+def _open(dep, acc, s, value, cx):
     """A new segment of the sent wave from local time ``s`` with ``value`` (the current one
     ends where it is: the caller has set its end value).  Where the wave is continuous (to
     ``cx[X_SPLIT]``) the current segment goes on (a kink is smoothed over the step: the
     splits of the waves do not pile up reflection after reflection); a segment of zero length
     is replaced; with no room left the current one goes on (the jump is spread over it,
-    counted in ``cx[X_OVERFLOW]``)."""
+    counted in ``cx[X_OVERFLOW]``).  The segment closed is settled (:func:`_settle`)."""
     n = int(dep[W_N])
     if n > 0 and dep[1 + 3 * (n - 1)] == s:
         dep[2 + 3 * (n - 1)] = value
+        acc[A_START] = value
         return
     if n > 0 and abs(value - dep[3 + 3 * (n - 1)]) <= cx[X_SPLIT]:
         return
     if n >= W_NSEG:
         cx[X_OVERFLOW] += 1.0
+        acc[A_BENT] = 1.0
         return
+    if n > 0:
+        _settle(dep, acc)
     dep[1 + 3 * n], dep[2 + 3 * n] = s, value
     dep[W_N] = n + 1
+    acc[A_LEN], acc[A_MEAN], acc[A_M2] = 0.0, 0.0, 0.0
+    acc[A_START], acc[A_END], acc[A_PARTS], acc[A_BENT] = value, value, 0.0, 0.0
 
 
 @njit(nrt=False)
-def _close(dep, value):
-    """The current segment of the sent wave ends with ``value``."""
+def _close(dep, acc, value):
+    """The current segment of the sent wave ends (for now) with ``value``."""
     dep[3 + 3 * (int(dep[W_N]) - 1)] = value
+    acc[A_END] = value
 
 
 @njit(nrt=False)
-def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, events, n_ev,
+def _add(acc, mean, var, r, bent):
+    """A part of length ``r`` of the current segment, the wave sent over it of ``mean`` and
+    ``var``iance (``bent``: not a straight line), into the segment's moments (Chan's rule)."""
+    if not r > 0.0:
+        return
+    n_a = acc[A_LEN]
+    n = n_a + r
+    delta = mean - acc[A_MEAN]
+    acc[A_MEAN] += delta * r / n
+    acc[A_M2] += var * r + delta * delta * n_a * r / n
+    acc[A_LEN] = n
+    acc[A_PARTS] += 1.0
+    if bent:
+        acc[A_BENT] = 1.0
+
+
+@njit(nrt=False)
+def _add_part(acc, q0, q, r):
+    """The part over ``[0, r]`` of the end's stretch (``q0``, ``q`` its quantities at 0 and
+    ``r``; the sent wave a line plus ``C exp(-lam s)``) into the segment's moments."""
+    c, lam = q[Q_CO], q[Q_LAM]
+    mean, var = _moments(q0[Q_OUT], q[Q_OUT], c, lam, r)
+    _add(acc, mean, var, r, c != 0.0 and lam != 0.0)
+
+
+GL_X = (0.019855071751231912, 0.10166676129318664, 0.2372337950418355, 0.4082826787521751,
+        0.5917173212478248, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681)
+GL_W = (0.05061426814518853, 0.11119051722668721, 0.15685332293894344, 0.18134189168918083,
+        0.18134189168918083, 0.15685332293894344, 0.11119051722668721, 0.05061426814518853)
+"""Gauss-Legendre's 8 nodes and weights on [0, 1]: exact for polynomials of degree 15; on a
+step (a tenth of the tip's period or less) the pinched top's sinusoids and exponential to
+rounding."""
+
+
+@njit(nrt=False)
+def _pinched_part(ep, st, z, a0, a1, r, t0, q, acc):
+    """The pinched top over ``[0, r]`` (its state at 0): the vibration's work on the block
+    ``int H u' dt`` into the horn's work and the moments of the wave it sends into the
+    segment's, by Gauss-Legendre (:data:`GL_X`); ``q`` is used as scratch."""
+    w, amp, ph = ep[E_HW], ep[E_HAMP], ep[E_HPH]
+    _pinched_at(ep, st, z, a0, a1, 0.0, t0, q)
+    ref = q[Q_OUT]
+    work, m1, m2 = 0.0, 0.0, 0.0
+    for i in range(8):
+        s = r * GL_X[i]
+        _pinched_at(ep, st, z, a0, a1, s, t0, q)
+        work += GL_W[i] * q[Q_G1] * amp * w * math.sin(w * (t0 + s) + ph)
+        d = q[Q_OUT] - ref
+        m1 += GL_W[i] * d
+        m2 += GL_W[i] * d * d
+    st[S_HORN_WORK] += work * r
+    _add(acc, ref + m1, _larger(m2 - m1 * m1, 0.0), r, True)
+
+
+@njit(nrt=False)
+def _settle(dep, acc):
+    """The current segment stored as the line of its exact mean and variance, its slope the
+    sign of the wave's change over it: the impulse and the energy it carries are those sent
+    (a single straight part is that line already, and kept)."""
+    if acc[A_LEN] > 0.0 and (acc[A_PARTS] > 1.0 or acc[A_BENT] > 0.0):
+        j = int(dep[W_N]) - 1
+        d = math.sqrt(12.0 * _larger(acc[A_M2] / acc[A_LEN], 0.0))
+        if acc[A_END] < acc[A_START]:
+            d = -d
+        dep[2 + 3 * j] = acc[A_MEAN] - 0.5 * d
+        dep[3 + 3 * j] = acc[A_MEAN] + 0.5 * d
+
+
+@njit(nrt=False)
+def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, events, n_ev,
              n_samp, dep):
     """One end over ``[t + s_from, t + s_to]``, the arriving wave the line from ``a_start`` to
     ``a_end``: ``(code, wave sent at the end, n_ev)``; the sent wave's segments into ``dep``
@@ -481,23 +637,30 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
     s = 0.0
     same = 0
     k0, k1 = _at(where, ep, st, z, a_start, a1, 0.0, t + s_from, q0)
-    _open(dep, s_from, q0[Q_OUT], cx)
+    _open(dep, acc, s_from, q0[Q_OUT], cx)
     while True:
         rem = h - s
         a0 = a_start + a1 * s
         # an event function already below its tolerance (a front arriving): at this instant
         r, kind = _outside(k0, k1, q0, cx[X_TINY_F], cx[X_TINY_W])
         if kind < 0:
-            r, kind = _fires(where, ep, st, z, a0, a1, rem, t + s_from + s, q, qm,
+            r, kind = _fires(where, ep, st, z, a0, a1, rem, t + s_from + s, q,
                              cx[X_TINY_F], cx[X_TINY_W], n_samp)
+        pinched = where == WHERE_TOP and st[S_PHASE] == PH_PINCHED
         if kind < 0:
-            if n_samp % 2 == 1:     # no middle sample: the integrals by trapezoids
-                qm[Q_N], qm[Q_VEL] = 0.5 * (q0[Q_N] + q[Q_N]), 0.5 * (q0[Q_VEL] + q[Q_VEL])
-            _commit(where, ep, st, q, rem, t + s_from + s, q0, qm, cx)
+            if pinched:
+                _pinched_part(ep, st, z, a0, a1, rem, t + s_from + s, q, acc)
+                _at(where, ep, st, z, a0, a1, rem, t + s_from + s, q)
+            else:
+                _add_part(acc, q0, q, rem)
+            _commit(where, ep, st, q, rem, t + s_from + s, q0, cx)
             return LAT_OK, q[Q_OUT], n_ev
-        _at(where, ep, st, z, a0, a1, 0.5 * r, t + s_from + s, qm)
+        if pinched:
+            _pinched_part(ep, st, z, a0, a1, r, t + s_from + s, q, acc)
         _at(where, ep, st, z, a0, a1, r, t + s_from + s, q)
-        _commit(where, ep, st, q, r, t + s_from + s, q0, qm, cx)
+        if not pinched:
+            _add_part(acc, q0, q, r)
+        _commit(where, ep, st, q, r, t + s_from + s, q0, cx)
         if s + r == s:
             same += 1
             if same > 8:
@@ -540,14 +703,14 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, qm, cx, e
             events[n_ev - 1, V_TOP_MASS_X] = st[S_MASS_X]
         # the law after the event, at its instant
         k0, k1 = _at(where, ep, st, z, a_start + a1 * s, a1, 0.0, te, q0)
-        _close(dep, q[Q_OUT])
-        _open(dep, s_from + s, q0[Q_OUT], cx)
+        _close(dep, acc, q[Q_OUT])
+        _open(dep, acc, s_from + s, q0[Q_OUT], cx)
         if s >= h:
             return LAT_OK, q0[Q_OUT], n_ev
 
 
 @njit(nrt=False)
-def _end_step(where, ep, st, z, arr, t, h, q, q0, qm, cx, events, n_ev, n_samp, dep):
+def _end_step(where, ep, st, z, arr, t, h, q, q0, acc, cx, events, n_ev, n_samp, dep):
     """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's record,
     :data:`W_SIZE`); the wave it sends into ``dep`` (the same form): ``(code, n_ev)``; the
     events into ``events``, which must have room for :data:`STEP_EVENTS` more (the run stops
@@ -561,12 +724,13 @@ def _end_step(where, ep, st, z, arr, t, h, q, q0, qm, cx, events, n_ev, n_samp, 
         if s1 <= s0:
             continue
         if int(dep[W_N]) > 0:
-            _close(dep, out)        # the sent wave up to the arriving one's split
+            _close(dep, acc, out)   # the sent wave up to the arriving one's split
         code, out, n_ev = _stretch(where, ep, st, z, arr[2 + 3 * j], arr[3 + 3 * j], t, s0,
-                                   s1, q, q0, qm, cx, events, n_ev, n_samp, dep)
+                                   s1, q, q0, acc, cx, events, n_ev, n_samp, dep)
         if code != LAT_OK:
             return code, n_ev
-    _close(dep, out)
+    _close(dep, acc, out)
+    _settle(dep, acc)
     return code, n_ev
 
 
@@ -761,6 +925,7 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     t = k * dt
     max_trips = (k_end - k) // (2 * n)
     jumps = 0
+    fail = -1       # the first step (counted from k, 1-based) whose end is not clear
     lo_t, hi_f = res_t.min(), res_f.max()
     ab = ep_top[E_BODY_A] if bm > 0.0 else 0.0
     while jumps < max_trips:
@@ -777,16 +942,15 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         if land > tol and rock > tol and face > tol:
             jumps += 1
             continue
-        clear = True
         for i in range(2 * n):
             x = (2 * n * jumps + i + 1) * dt
             bx = x0 + v0 * x + 0.5 * g * x * x
             trend = (lin_t + quad * x) * x
             if st_top[S_W] + trend + res_t[i] - margin_t - bx <= tol:
-                clear = False
+                fail = 2 * n * jumps + i + 1
                 break
             if floor - (st_foot[S_W] + (lin_f + quad * x) * x + res_f[i] + margin_f) <= tol:
-                clear = False
+                fail = 2 * n * jumps + i + 1
                 break
             if horn:
                 body = (st_top[S_BODY_X] + st_top[S_BODY_V] * x + 0.5 * ba * x * x
@@ -796,32 +960,34 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
                 if bx - (ep_top[E_HORN] + body + amp) <= slack:
                     face = ep_top[E_HORN] + body - amp * math.cos(w * (t + x) + ep_top[E_HPH])
                     if bx - face <= slack:
-                        clear = False
+                        fail = 2 * n * jumps + i + 1
                         break
-        if not clear:
+        if fail > 0:
             break
         jumps += 1
-    if jumps < 1:
+    # the steps jumped: whole round trips, or up to the step in which an event could happen
+    # (stepped next)
+    shift = fail - 1 if fail > 0 else 2 * n * jumps
+    if shift < 1:
         return 0
-    # the rows k - n .. k - 1, moved 2 n J steps on
-    shift = 2 * n * jumps
+    # the rows k + shift - n .. k + shift - 1 from the rows k - n .. k - 1 (:func:`_moved`)
     old_d, old_u = down.copy(), up.copy()
-    for j in range(k - n, k):
-        src, dst = j % m, (j + shift) % m
-        down[dst, :] = old_d[src, :]
-        up[dst, :] = old_u[src, :]
-        for j in range(int(old_d[src, W_N])):
-            down[dst, 2 + 3 * j] += jumps * f0
-            down[dst, 3 + 3 * j] += jumps * f0
-        for j in range(int(old_u[src, W_N])):
-            up[dst, 2 + 3 * j] -= jumps * f0
-            up[dst, 3 + 3 * j] -= jumps * f0
-    rise = c * big_t * jumps * (jumps - 1) / 2.0
-    st_top[S_W] += jumps * d_top + rise
-    st_foot[S_W] += jumps * d_foot + rise
-    st_top[S_VEL] += jumps * c
-    st_foot[S_VEL] += jumps * c
-    x = jumps * big_t
+    for o in range(shift, shift + n):
+        dst = (k - n + o) % m
+        _moved(old_d, old_u, k, n, o, f0, True, down[dst])
+        _moved(old_d, old_u, k, n, o, f0, False, up[dst])
+    # the ends' velocities at the last jumped step's end: what arrived then
+    last = np.empty(W_SIZE)
+    _moved(old_d, old_u, k, n, shift - 1, f0, False, last)
+    a_end = last[3 + 3 * (int(last[W_N]) - 1)]
+    _moved(old_d, old_u, k, n, shift - 1, f0, True, last)
+    d_end = last[3 + 3 * (int(last[W_N]) - 1)]
+    x = shift * dt
+    i = (shift - 1) % (2 * n)
+    st_top[S_W] += (lin_t + quad * x) * x + res_t[i]
+    st_foot[S_W] += (lin_f + quad * x) * x + res_f[i]
+    st_top[S_VEL] = (f0 - 2.0 * a_end) / z
+    st_foot[S_VEL] = 2.0 * d_end / z
     t = k * dt
     if ep_top[E_BODY_M] > 0.0:
         b_end, v_end = _body(ep_top, st_top, x, t + x)
@@ -832,12 +998,33 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
 
 
 @njit
+def _moved(old_d, old_u, k, n, o, f0, is_down, out):
+    """The row sent at step ``k - n + o`` of a free flight (both ends free from step ``k - n``
+    on), into ``out``, from the rows ``k - n .. k - 1`` (``old_d``, ``old_u``): the free top
+    sends ``f0`` less what arrives, the free foot what arrives negated, so
+    ``down[j + 2n] = down[j] + f0`` and ``up[j + 2n] = up[j] - f0``."""
+    m = n + 1
+    q, p = divmod(o, 2 * n)
+    if p < n:
+        src = old_d[(k - n + p) % m] if is_down else old_u[(k - n + p) % m]
+        sign, base = 1.0, 0.0
+    else:       # sent meanwhile by the other end: f0 - up (the top), -down (the foot)
+        src = old_u[(k - 2 * n + p) % m] if is_down else old_d[(k - 2 * n + p) % m]
+        sign, base = -1.0, (f0 if is_down else 0.0)
+    shift = q * f0 if is_down else -q * f0
+    out[:] = src
+    for j in range(int(src[W_N])):
+        out[2 + 3 * j] = base + sign * src[2 + 3 * j] + shift
+        out[3 + 3 * j] = base + sign * src[3 + 3 * j] + shift
+
+
+@njit
 def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
         samples, n_smp, budget):
     """Steps ``k0 .. k_end - 1`` of the lattice (``n`` cells, step ``dt``), at most about
     ``budget`` of them: returns ``(k, events, n_ev, samples, n_smp)``; ``cx[X_STATUS]`` is set
     when the run stops (:data:`rod.MESSAGES` codes)."""
-    q, q0, qm = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(Q_SIZE)
+    q, q0, acc = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(A_SIZE)
     saved = np.zeros(st_top.shape[0])
     dep_top, dep_foot, still = np.zeros(W_SIZE), np.zeros(W_SIZE), np.zeros(W_SIZE)
     m = n + 1
@@ -872,7 +1059,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
                     still[W_N], still[1], still[2], still[3] = 1.0, 0.0, half, half
                     code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
-                                                   mk * dt, q, q0, qm, cx, events, n_ev, 16,
+                                                   mk * dt, q, q0, acc, cx, events, n_ev, 16,
                                                    dep_top)
                     if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
                             on_top and n_ev > n_before):
@@ -891,6 +1078,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
         if (cx[X_JUMP] > 0.0 and check_jump <= 0 and st_top[S_PHASE] == PH_FREE
                 and st_foot[S_PHASE] == PH_FREE and k * dt >= cx[X_SAMPLE_UNTIL]):
             check_jump = n // 4
+            cx[X_ATTEMPTS] += 1.0
             jumped = _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt,
                                   k_end, cx)
             if jumped > 0:
@@ -905,14 +1093,14 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
         cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
         arrive = (k - n) % m
         code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
-                                       qm, cx, events, n_ev, 1, dep_top)
+                                       acc, cx, events, n_ev, 1, dep_top)
         if code != LAT_OK:
             cx[X_STATUS] = code
             return k, events, n_ev, samples, n_smp
         n_top = n_ev
         cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
         code, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
-                                       q0, qm, cx, events, n_ev, 1, dep_foot)
+                                       q0, acc, cx, events, n_ev, 1, dep_foot)
         for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
             events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]
             events[i, V_TOP_MASS_V] = st_top[S_MASS_V]
@@ -930,6 +1118,8 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
             cx[X_ON_ROCK] += 1.0
         if st_top[S_PHASE] == PH_CONTACT or st_top[S_PHASE] == PH_PINCHED:
             cx[X_ON_TOP] += 1.0
+        elif st_top[S_PHASE] == PH_ON_HORN:
+            cx[X_ON_HORN] += 1.0
         if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
             samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
     return k, events, n_ev, samples, n_smp
@@ -1058,7 +1248,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     foot_impulse=float(cx[X_IMPULSE]), steps=int(cx[X_STEPS]),
                     quiet_steps=int(cx[X_QUIET_STEPS]), quiets=int(cx[X_QUIETS]),
                     jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
-                    steps_on_top=int(cx[X_ON_TOP]), split_overflows=int(cx[X_OVERFLOW]),
+                    steps_on_top=int(cx[X_ON_TOP]), steps_on_horn=int(cx[X_ON_HORN]),
+                    jump_attempts=int(cx[X_ATTEMPTS]), split_overflows=int(cx[X_OVERFLOW]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
