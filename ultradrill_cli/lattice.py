@@ -869,12 +869,32 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     one virtual round trip.  The first time the block could land (the top's band against
     its parabola), the foot touch the rock (the foot's band against the surface) or the block
     reach the horn's band (``|u| <= A`` about the body's parabola) is bounded by quadratics;
-    the whole round trips before it are jumped exactly.  Returns the steps jumped (0:
-    none)."""
+    the whole round trips before it are jumped exactly, and the steps of the last one before
+    the first step in which an event could happen.  Returns the steps jumped (0: none)."""
     m = n + 1
     f0 = ep_top[E_F0]
     c = 2.0 * f0 / z
     big_t = 2.0 * n * dt
+    # within a step a position leaves the straight line between its step ends by at most
+    # dt times the spread of its velocity over the step (a front inside a step can reverse
+    # it), and the block's parabola its chord by g dt^2 / 8: a gap clear by that margin at
+    # both ends of a step is clear inside it
+    spread_t, spread_f = 0.0, 0.0
+    for i in range(2 * n):
+        if i < n:
+            ra, rd = up[(k - n + i) % m], down[(k - n + i) % m]
+        else:       # what the other end sends meanwhile (a sign and f0: the same spread)
+            ra, rd = down[(k + i - 2 * n) % m], up[(k + i - 2 * n) % m]
+        spread_t = max(spread_t, 2.0 * _row_spread(ra) / z)
+        spread_f = max(spread_f, 2.0 * _row_spread(rd) / z)
+    margin_t = spread_t * dt + abs(ep_top[E_GRAV]) * dt * dt
+    margin_f = spread_f * dt
+    g = ep_top[E_GRAV]
+    x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
+    tol = cx[X_TINY_W]
+    floor = st_foot[S_SURFACE] + st_foot[S_DR]
+    if st_top[S_W] - margin_t - x0 <= tol or floor - st_foot[S_W] - margin_f <= tol:
+        return 0        # the first step's start: too close already
     # each end's displacement over each step of the next round trip: what arrives is in the
     # records for the first n steps, and what the other end sends meanwhile after that
     step_t, step_f = np.empty(2 * n), np.empty(2 * n)
@@ -888,7 +908,6 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         step_t[i] = (f0 * dt - 2.0 * ia) / z
         step_f[i] = 2.0 * idd / z
     d_top, d_foot = step_t.sum(), step_f.sum()
-    step_max_t, step_max_f = np.abs(step_t).max(), np.abs(step_f).max()
     # the periodic parts: the positions at the step ends less the trend
     #   trend(x) = (D / T - c / 2) x + c / (2 T) x^2, the same for both ends
     res_t, res_f = np.empty(2 * n), np.empty(2 * n)
@@ -900,23 +919,7 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         bend = c * dt * (0.5 * j - j * j / (4.0 * n))
         res_t[i] = p_top - d_top * j / (2.0 * n) + bend
         res_f[i] = p_foot - d_foot * j / (2.0 * n) + bend
-    # within a step a position leaves the straight line between its step ends by at most
-    # dt times the spread of its velocity over the step (a front inside a step can reverse it)
-    spread_t, spread_f = 0.0, 0.0
-    for i in range(2 * n):
-        if i < n:
-            ra, rd = up[(k - n + i) % m], down[(k - n + i) % m]
-        else:       # what the other end sends meanwhile (a sign and f0: the same spread)
-            ra, rd = down[(k + i - 2 * n) % m], up[(k + i - 2 * n) % m]
-        spread_t = max(spread_t, 2.0 * _row_spread(ra) / z)
-        spread_f = max(spread_f, 2.0 * _row_spread(rd) / z)
-    margin_t = 2.0 * step_max_t + spread_t * dt
-    margin_f = 2.0 * step_max_f + spread_f * dt
-    g = ep_top[E_GRAV]
-    x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
-    tol = cx[X_TINY_W]
     lin_t, lin_f, quad = d_top / big_t - 0.5 * c, d_foot / big_t - 0.5 * c, c / (2.0 * big_t)
-    floor = st_foot[S_SURFACE] + st_foot[S_DR]
     horn = not math.isinf(ep_top[E_HORN])
     amp, w = ep_top[E_HAMP], ep_top[E_HW]
     bm, ba = ep_top[E_BODY_M], ep_top[E_BODY_A]
