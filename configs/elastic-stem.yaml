@@ -20,25 +20,25 @@ simulation:
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
 # (2026-12-16, the lattice at 32 cells with its conservative records; about 6 min on 2 cores)
 calibration:
-  threshold_factor: 0.0
-  crushing_factor: 410874.27111087926
+  threshold_factor: 1.0
+  crushing_factor: 168262.11489796778
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 200764.57628430528
+      crushing_factor: 204155.21200213913
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 186252.09504297448
+      crushing_factor: 187337.11745854138
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 81383.8055019225
+      crushing_factor: 83260.16103791245
     marble:
-      threshold_factor: 2.0
-      crushing_factor: 42423.832879829715
+      threshold_factor: 1.0
+      crushing_factor: 131948.51552631543
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 174933.1184071671
+      crushing_factor: 176000.20180210666
     granite:
-      threshold_factor: 0.0
-      crushing_factor: 356357.63270844653
+      threshold_factor: 1.0
+      crushing_factor: 140889.5830587305
   data_key: 496495b3ff9e07e3

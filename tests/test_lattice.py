@@ -239,7 +239,7 @@ def test_udrill_drill_runs_the_elastic_stem(tmp_path):
     assert b["rate_mm_min"] == pytest.approx(
         b["removed_per_blow_m"] * b["blows_above_threshold"] / b["counted_time_s"] * 6e4,
         rel=1e-9)
-    assert 0 < b["energy_balance_error"] < 0.2
+    assert abs(b["energy_balance_error"]) < 1e-11
     bad = runner.invoke(app, ["drill", "--set", "stem.model=elastic", "--set",
                               "simulation.drill.horn=coupled", "--no-save"])
     assert bad.exit_code == 2 and "simulation.drill.horn" in bad.output
@@ -355,3 +355,30 @@ def test_a_segments_moments_and_inner_peak_against_quadrature():
             top = max(f(0), f(r), inner)
             assert top == pytest.approx(vals.max(), abs=1e-9)
             assert top >= vals.max() - 1e-12
+
+
+def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
+    """The foot released while the rock's spring still holds force (radiation: it relaxes
+    through its dashpot) and the crater removed, then touching again before the spring has
+    relaxed below the virgin threshold: the rock is met above its crushing line and yields at
+    once (the crush event).  What the spring held above the crushing state at that
+    penetration is dissipation: the ledger's terms (the spring's energy, the episode's
+    dissipation) are the same after the event as before.  On the rock, and on the lattice's
+    chain on every library rock, where soft rocks (thresholds of a few newtons) meet it
+    several times a second."""
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=3.0, removal=True, damping=315.0)
+    ep = R._end_params(None, foot)
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_SURFACE], st[R.S_W] = R.PH_K2, 1e-6, 1e-6 + 40.0 / K2  # 40 N on k2
+    before = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st)
+    R._foot_event(ep, st, R.EV_CRUSH, 0.0)
+    after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st)
+    assert st[R.S_PHASE] == R.PH_K1 and after == pytest.approx(before, rel=1e-13)
+    assert R._dissipation(foot, st) > 0.5 * before      # most of the spring's energy yields
+    # the chain: 3 s of the elastic stem's drill on each library rock
+    for rock in drilling.all_rocks():
+        cfg = load_config("configs/elastic-stem.yaml", [f"rock={rock}",
+                                                         "simulation.drill.duration=2.5",
+                                                         "simulation.drill.warmup=0.5"])[0]
+        row = drilling.analyze(cfg).rows[0]
+        assert abs(row["energy_balance_error"]) < 1e-11, (rock, row["energy_balance_error"])
