@@ -346,9 +346,10 @@ def test_a_segments_moments_and_inner_peak_against_quadrature():
 
             kw = dict(epsabs=1e-16, epsrel=1e-13, limit=200, points=[min(0.5 * r, 5 / lam_s)])
             mean = quad(f, 0, r, **kw)[0] / r
-            var = quad(lambda s: (f(s) - mean) ** 2, 0, r, **kw)[0] / r
+            var = quad(lambda s, mean=mean, f=f: (f(s) - mean) ** 2, 0, r, **kw)[0] / r
             m, v = L._moments(f(0), f(r), c, lam_s, r)
-            assert m == pytest.approx(mean, abs=1e-13) and v == pytest.approx(var, abs=1e-13), lam
+            assert m == pytest.approx(mean, abs=1e-13), lam
+            assert v == pytest.approx(var, abs=1e-13), lam
             s = np.linspace(0, r, 200001)
             vals = a + b * s + c * np.exp(-lam_s * s)
             inner = L._inner_max(f(0), f(r), c, lam_s, r)
@@ -364,7 +365,8 @@ def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
     once (the crush event).  What the spring held above the crushing state at that
     penetration is dissipation: the ledger's terms (the spring's energy, the episode's
     dissipation) are the same after the event as before.  On the rock, and on the lattice's
-    chain on every library rock, where soft rocks (thresholds of a few newtons) meet it
+    chain on every library rock, where soft rocks (thresholds of 0.1-0.2 kN, below the
+    force ``c v`` the spring holds when the foot leaves fast) meet it
     several times a second."""
     foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=3.0, removal=True, damping=315.0)
     ep = R._end_params(None, foot)

@@ -141,8 +141,9 @@ A_SIZE = 7
 """The sent wave's current segment, accumulated over its parts (the stretches it spans): its
 length, exact mean and second central moment (combined part by part, Chan's rule), its raw
 values at start and end, its number of parts and whether one is curved or a jump was spread
-over it (a single straight part is kept as it is).  Closed, the segment is stored as the line of that mean and that variance
-(:func:`_settle`): the waves carry each step's impulse and energy exactly."""
+over it (a single straight part is kept as it is).  Closed, the segment is stored as the line
+of that mean and that variance (:func:`_settle`): the waves carry each step's impulse and
+energy exactly."""
 
 # the kernel's context: in and out
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
