@@ -377,6 +377,25 @@ def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
     after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st)
     assert st[R.S_PHASE] == R.PH_K1 and after == pytest.approx(before, rel=1e-13)
     assert R._dissipation(foot, st) > 0.5 * before      # most of the spring's energy yields
+    # Lundberg's law (F_c = 0): the contact goes straight onto the crushing line, and yields
+    for fc in (0.0, 3.0):
+        foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=fc, removal=True, damping=315.0)
+        ep = R._end_params(None, foot)
+        st = np.zeros(R.S_SIZE)
+        st[R.S_PHASE], st[R.S_SURFACE], st[R.S_W] = R.PH_FREE, 1e-6, 1e-6 + 40.0 / K2
+        st[R.S_RADIATED] = 40.0 ** 2 / (2 * K2)         # booked ahead at the release
+        before = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
+        R._foot_event(ep, st, R.EV_CONTACT, 0.0)
+        if st[R.S_PHASE] == R.PH_K2:
+            R._foot_event(ep, st, R.EV_CRUSH, 0.0)
+        after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
+        assert st[R.S_PHASE] == R.PH_K1 and after == pytest.approx(before, rel=1e-13), fc
+        # and a run of blows on it: 4000 transits, hundreds of contacts
+        top = R.Top(kind="mass", mass=0.005, velocity=6.0, force=F0, gravity=9.81)
+        res = L.solve(R.RodParams(STEEL, top, foot, duration=4000 * TAU), cells=16, quiet=0.0)
+        tot = res.ledger["total_energy"]
+        assert (res.event_kind == "contact").sum() > 100
+        assert float(np.max(np.abs(tot - tot[0]))) < 1e-12 * tot[0], fc
     # the chain: 3 s of the elastic stem's drill on each library rock
     for rock in drilling.all_rocks():
         cfg = load_config("configs/elastic-stem.yaml", [f"rock={rock}",
@@ -384,3 +403,36 @@ def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
                                                          "simulation.drill.warmup=0.5"])[0]
         row = drilling.analyze(cfg).rows[0]
         assert abs(row["energy_balance_error"]) < 1e-11, (rock, row["energy_balance_error"])
+
+
+def test_a_pinch_during_a_quiet_transit_is_taken_by_the_lattice():
+    """The rod quiet on the rock and the block riding the face of a free body pressed down, a
+    micron above the top: the face brings it onto the top within the quiet transit (a pinch).
+    The quiet loop gives that transit back to the lattice, so the run is the one without the
+    quiet jump: the same events, the top where it was, the ledger closed."""
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=9.81, horn_gap=1e-6,
+                restitution=0.5, body_mass=0.1, body_acceleration=100.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=1e9, removal=True, damping=315.0)
+    cells = 16
+    dt = TAU / cells
+    out = {}
+    for quiet in (0.0, 1e-6):
+        ep_top, ep_foot = R._end_params(top, None), R._end_params(None, foot)
+        st_t, st_f = np.zeros(R.S_SIZE), np.zeros(R.S_SIZE)
+        st_f[R.S_PHASE] = R.PH_K2
+        R._preload(R.RodParams(STEEL, top, foot, preload=F0, duration=1.0), st_f)
+        st_t[R.S_PHASE], st_t[R.S_MASS_X] = R.PH_ON_HORN, ep_top[R.E_HORN]
+        down, up = np.zeros((cells + 1, L.W_SIZE)), np.zeros((cells + 1, L.W_SIZE))
+        down[:, L.W_N] = up[:, L.W_N] = 1.0
+        down[:, 2:4] = up[:, 2:4] = 0.5 * F0
+        scale = F0
+        cx = np.zeros(L.X_SIZE)
+        cx[L.X_TINY_F], cx[L.X_TINY_W] = 1e-13 * scale, 1e-13 * scale * TAU / Z
+        cx[L.X_SPLIT], cx[L.X_QUIET], cx[L.X_PRELOAD] = 1e-9 * scale, quiet * scale, F0
+        k, ev, n_ev, _, _ = L.run(ep_top, ep_foot, st_t, st_f, down, up, Z, dt, cells, 0,
+                                  30 * cells, cx, np.zeros((64, R.V_SIZE)), 0,
+                                  np.zeros((1, L.SAMPLE_COLUMNS)), 0, 10 ** 9)
+        out[quiet] = ([R.EVENT_NAMES[int(x)] for x in ev[:n_ev, R.V_KIND]], st_t[R.S_W])
+    assert "pinch" in out[0.0][0]
+    assert out[1e-6][0] == out[0.0][0]
+    assert out[1e-6][1] == pytest.approx(out[0.0][1], rel=1e-9)

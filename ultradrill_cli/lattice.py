@@ -183,8 +183,10 @@ def _expo(y0, lam, alpha, beta, s):
 @njit(nrt=False)
 def _bow(x):
     """The moments over ``u`` in [0, 1] of ``phi(u) = exp(-x u)`` less its chord,
-    ``(E phi, cov(u, phi), var phi)``: series below ``x = 0.1`` (to ``x^11``, exact to
-    rounding there), closed forms above."""
+    ``(E phi, cov(u, phi), var phi)``: series below ``x = 0.1`` (to ``x^11``: 2e-12 relative
+    at most), closed forms above (their cancellation: 2e-9 relative at most, just above 0.1).
+    All are of order ``x^2`` to ``x^4`` and multiply ``c`` or ``c^2``: the absolute error of a
+    moment is about 1e-16 of ``c^2``."""
     if x < 0.1:
         x2 = x * x
         e1 = x2 * (-1.0 / 12 + x * (1.0 / 24 + x * (-1.0 / 80 + x * (1.0 / 360 + x * (
@@ -1058,6 +1060,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                         mk = min(mk, every - k % every)
                     t = k * dt
                     saved[:] = st_top
+                    last_horn = cx[X_LAST_HORN]
                     n_before = n_ev
                     events = _reserve(events, n_ev + STEP_EVENTS)
                     cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
@@ -1065,9 +1068,12 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
                                                    mk * dt, q, q0, acc, cx, events, n_ev, 16,
                                                    dep_top)
+                    # the block reaching the top (landing, or pinched by the face it rides):
+                    # back to the transit's start, which the lattice takes
                     if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
-                            on_top and n_ev > n_before):
+                            on_top and n_ev > n_before) or st_top[S_PHASE] == PH_PINCHED:
                         st_top[:] = saved
+                        cx[X_LAST_HORN] = last_horn
                         n_ev = n_before
                         check = mk
                         break

@@ -586,6 +586,24 @@ def _event_state(events, i, st):
 
 
 @njit(nrt=False)
+def _yield(ep, st, n_el, dmax):
+    """The rock just put on its crushing line (phase K1), its spring holding ``n_el`` before
+    and the episode's deepest point ``dmax``: the spring's energy and the episode's
+    dissipation before and after (as :func:`_foot_elastic_energy` and :func:`_dissipation`)
+    are equal where the force meets the crushing line continuously.  A spring met above it
+    (touched again while it relaxed, on the rock the removal cleared) yields at once, and what
+    it held above the crushing state at this penetration is dissipated, booked with the
+    committed episodes."""
+    k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
+    d = st[S_W] - st[S_SURFACE]
+    before = n_el * n_el / (2.0 * k2) + episode_dissipation(dmax, k1, k2, f_c)
+    n_cr = st[S_N] if ep[E_DAMP] == 0.0 else envelope_force(d, k1, k2, f_c)
+    after = n_cr * n_cr / (2.0 * k2) + episode_dissipation(max(st[S_DMAX], d), k1, k2, f_c)
+    if before > after:
+        st[S_COMMITTED] += before - after
+
+
+@njit(nrt=False)
 def _foot_event(ep, st, kind, t):
     """The foot's state after an event at ``t`` (the rock law's branches, (M50)-(M51))."""
     if int(ep[E_KIND]) == FOOT_WALL:
@@ -601,22 +619,14 @@ def _foot_event(ep, st, kind, t):
             ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
             st[S_RADIATED] -= ne * ne / (2.0 * k2)
             st[S_RELAX_N] = 0.0
+            if st[S_PHASE] == PH_K1:        # straight onto the crushing line (F_c = 0)
+                _yield(ep, st, ne, st[S_DMAX])
     elif kind == EV_CRUSH:
-        # the spring's energy and the episode's dissipation before and after (as
-        # _foot_elastic_energy and _dissipation): equal where the force meets the crushing line
-        # continuously; a spring met above it (touched again while it relaxed, on the rock the
-        # removal cleared) yields at once, and what it held above the crushing state at this
-        # penetration is dissipated, booked with the committed episodes
         d = st[S_W] - st[S_SURFACE]
         n_el = st[S_N] if ep[E_DAMP] == 0.0 else k2 * (d - st[S_DR])
-        before = n_el * n_el / (2.0 * k2) + episode_dissipation(st[S_DMAX], k1, k2, f_c)
         st[S_PHASE] = PH_K1
         st[S_N] = envelope_force(max(st[S_DMAX], f_c / k2), k1, k2, f_c)
-        n_cr = st[S_N] if ep[E_DAMP] == 0.0 else envelope_force(d, k1, k2, f_c)
-        after = (n_cr * n_cr / (2.0 * k2)
-                 + episode_dissipation(max(st[S_DMAX], d), k1, k2, f_c))
-        if before > after:
-            st[S_COMMITTED] += before - after
+        _yield(ep, st, n_el, st[S_DMAX])
     elif kind == EV_UNLOAD:
         st[S_PHASE] = PH_K2
         st[S_DMAX] = st[S_W] - st[S_SURFACE]
