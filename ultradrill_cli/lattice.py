@@ -315,8 +315,8 @@ def _pinched_at(ep, st, z, a0, a1, s, t0, q):
     a = a0 + a1 * s
     m, mb = ep[E_MASS], ep[E_BODY_M]
     u, b, du = 0.0, 0.0, 0.0
-    # the exponential's part (the vibration's sinusoids are left to the chord: exact for a
-    # still horn)
+    # the exponential's part, for the record (this phase's moments and work are integrated
+    # whole, sinusoids included, by :func:`_pinched_part`)
     q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
     if mb > 0.0:
         big = mb + m
