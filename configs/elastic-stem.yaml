@@ -18,27 +18,28 @@ simulation:
     warmup: 1 s
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-16, the lattice at 32 cells with its conservative records; about 6 min on 2 cores)
+# (2026-12-16, session 10: the lattice at 32 cells, conservative records, the foot's
+# retouch; about 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 168262.11489796778
+  crushing_factor: 146073.54318797955
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 204155.21200213913
+      crushing_factor: 183311.78517615295
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 187337.11745854138
+      crushing_factor: 174677.13954571588
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 83260.16103791245
+      crushing_factor: 74834.686958522
     marble:
       threshold_factor: 1.0
-      crushing_factor: 131948.51552631543
+      crushing_factor: 111818.91649160699
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 176000.20180210666
+      crushing_factor: 148805.4892710751
     granite:
       threshold_factor: 1.0
-      crushing_factor: 140889.5830587305
+      crushing_factor: 117614.99556614667
   data_key: 496495b3ff9e07e3

@@ -359,15 +359,13 @@ def test_a_segments_moments_and_inner_peak_against_quadrature():
 
 
 def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
-    """The foot released while the rock's spring still holds force (radiation: it relaxes
-    through its dashpot) and the crater removed, then touching again before the spring has
-    relaxed below the virgin threshold: the rock is met above its crushing line and yields at
-    once (the crush event).  What the spring held above the crushing state at that
-    penetration is dissipation: the ledger's terms (the spring's energy, the episode's
-    dissipation) are the same after the event as before.  On the rock, and on the lattice's
-    chain on every library rock, where soft rocks (thresholds of 0.1-0.2 kN, below the
-    force ``c v`` the spring holds when the foot leaves fast) meet it
-    several times a second."""
+    """A crush event with the rock's spring above its crushing line: it yields at once, and
+    what the spring held above the crushing state at that penetration is dissipation (the
+    ledger's terms, the spring's energy and the episode's dissipation, are the same after
+    the event as before).  Then runs of blows on rocks radiating through a dashpot, where the
+    foot leaves with its spring holding ``c v`` and is often back before the rock has sprung
+    back (a retouch, or a new contact on a spring still relaxing): the ledger closes, on the
+    rock at F_c = 0 and 3 N, and on the lattice's chain on every library rock."""
     foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=3.0, removal=True, damping=315.0)
     ep = R._end_params(None, foot)
     st = np.zeros(R.S_SIZE)
@@ -377,24 +375,13 @@ def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
     after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st)
     assert st[R.S_PHASE] == R.PH_K1 and after == pytest.approx(before, rel=1e-13)
     assert R._dissipation(foot, st) > 0.5 * before      # most of the spring's energy yields
-    # Lundberg's law (F_c = 0): the contact goes straight onto the crushing line, and yields
     for fc in (0.0, 3.0):
         foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=fc, removal=True, damping=315.0)
-        ep = R._end_params(None, foot)
-        st = np.zeros(R.S_SIZE)
-        st[R.S_PHASE], st[R.S_SURFACE], st[R.S_W] = R.PH_FREE, 1e-6, 1e-6 + 40.0 / K2
-        st[R.S_RADIATED] = 40.0 ** 2 / (2 * K2)         # booked ahead at the release
-        before = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
-        R._foot_event(ep, st, R.EV_CONTACT, 0.0)
-        if st[R.S_PHASE] == R.PH_K2:
-            R._foot_event(ep, st, R.EV_CRUSH, 0.0)
-        after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
-        assert st[R.S_PHASE] == R.PH_K1 and after == pytest.approx(before, rel=1e-13), fc
-        # and a run of blows on it: 4000 transits, hundreds of contacts
+        # a run of blows on it: 4000 transits, hundreds of contacts
         top = R.Top(kind="mass", mass=0.005, velocity=6.0, force=F0, gravity=9.81)
         res = L.solve(R.RodParams(STEEL, top, foot, duration=4000 * TAU), cells=16, quiet=0.0)
         tot = res.ledger["total_energy"]
-        assert (res.event_kind == "contact").sum() > 100
+        assert np.isin(res.event_kind, ("contact", "retouch")).sum() > 100
         assert float(np.max(np.abs(tot - tot[0]))) < 1e-12 * tot[0], fc
     # the chain: 3 s of the elastic stem's drill on each library rock
     for rock in drilling.all_rocks():
@@ -403,6 +390,51 @@ def test_a_relaxing_spring_met_above_the_crushing_line_yields_and_books_it():
                                                          "simulation.drill.warmup=0.5"])[0]
         row = drilling.analyze(cfg).rows[0]
         assert abs(row["energy_balance_error"]) < 1e-11, (rock, row["energy_balance_error"])
+
+
+def test_a_retouch_converges_to_the_exact_solver():
+    """The lift inside a blow on a soft rock (tests/test_rod_damping.py's ``lift_blow``): the
+    lattice takes the same events at the foot as the exact rod solver (crushing, the release,
+    the retouch, the final release), and the retouch's time, the blow's peak and the depth it
+    removed converge to the exact solver's as the cells grow."""
+    from test_rod_damping import lift_blow
+
+    def fig(res):
+        rows = res.event_rows[res.event_rows[:, R.V_WHERE] == R.WHERE_FOOT]
+        kinds = [R.EVENT_NAMES[int(k)] for k in rows[:, R.V_KIND]]
+        i = kinds.index("retouch")
+        return kinds, {"retouch_s": rows[i, R.V_T], "peak_n": rows[-1, R.V_PEAK],
+                       "advance_m": rows[-1, R.V_SURFACE]}
+
+    kinds, exact = fig(R.solve(lift_blow()))
+    errs = {}
+    for cells in (32, 128, 512):
+        k, f = fig(L.solve(lift_blow(), cells=cells, quiet=0.0))
+        assert k == kinds, (cells, k, kinds)
+        errs[cells] = {key: abs(f[key] - exact[key]) / abs(exact[key]) for key in exact}
+    for key in exact:
+        assert errs[512][key] < 0.1 * errs[32][key] + 1e-9, (key, errs)
+    assert errs[128]["advance_m"] < 1e-3 and errs[128]["retouch_s"] < 1e-3, errs
+
+
+def test_a_grazing_foot_on_sandstone_runs_to_the_end():
+    """The chain that chattered before the retouch (sandstone, beta 1, kappa 2.88e5): the foot
+    released with its spring far above the rock's 0.1 kN threshold, back within picoseconds,
+    crushing, unloading and released again at once, 4096 times, until the run stopped at
+    0.99 s.  Now the foot goes on with its blow, and the run reaches its end with its ledger
+    closed."""
+    cfg = load_config("configs/elastic-stem.yaml", [
+        "rock=sandstone", "calibration.threshold_factor=1.0",
+        "calibration.crushing_factor=287874.26920046064",
+        "simulation.drill.duration=1.2", "simulation.drill.warmup=0"])[0]
+    run = drilling.run_rock(cfg)
+    res = run.blows.impact
+    assert res.status == 0, res.message
+    assert (res.kind == "rock_retouch").sum() > 100
+    assert run.blows.ledger["balance_error"] < 1e-11
+    # each blow's removal counted once: the blows' depths add up to the solver's own advance
+    # (the rock's state, not the event table)
+    assert run.blows.removed_m.sum() == pytest.approx(res.figures["rock_advance_m"], rel=1e-9)
 
 
 def test_a_pinch_during_a_quiet_transit_is_taken_by_the_lattice():

@@ -165,9 +165,80 @@ def test_a_foot_that_lands_again_before_the_rock_has_relaxed():
     res = run(top, foot, 200 * TAU)
     ev = list(zip(res.event_t, res.event_where, res.event_kind))
     releases = [t for t, w, k in ev if w == "foot" and k == "release"]
-    landings = [t for t, w, k in ev if w == "foot" and k == "contact"]
+    landings = [t for t, w, k in ev if w == "foot" and k in ("contact", "retouch")]
     soon = [min(t for t in landings if t > r) - r for r in releases if any(t > r for t in landings)]
     assert soon and max(soon) < 0.1 * c / k2              # the spring had not relaxed
+    # a rock with no threshold: every such landing goes on with its blow (a retouch)
+    assert "retouch" in [k for _, w, k in ev if w == "foot"]
     e0 = res.ledger["total_energy"][0]
     assert abs(foot_balance(res)).max() <= 1e-12 * e0
     assert np.max(np.abs(res.ledger["total_energy"] - e0)) <= 1e-11 * e0
+
+
+def lift_blow(cells=None):
+    """A soft rock (sandstone's law in the elastic stem's chain: k2 = 1.8e7 N/m, F_c = 114 N)
+    radiating through a dashpot of 150 N s/m, struck at 6 m/s: the foot leaves the rock at
+    1-2 m/s, its spring holding ``c v`` (above F_c), and the stem's ringing brings it back
+    within a microsecond, before the rock has sprung back."""
+    top = R.Top(kind="mass", mass=0.005, velocity=6.0, force=6.0, gravity=0.0)
+    foot = R.Foot(kind="rock", k1=1.77e7, k2=1.775e7, threshold=114.0, removal=True,
+                  damping=150.0)
+    return R.RodParams(STEEL, top, foot, preload=6.0, duration=80 * TAU)
+
+
+def test_a_lift_inside_a_blow_is_a_retouch_not_a_new_blow():
+    """The foot released and back on the rock while its spring still holds more than F_c: the
+    cleared surface would be virgin rock above its crushing line.  The release is undone (a
+    retouch): the surface, the episode and its peak are those before it, the spring's force
+    is continuous, and the blow goes on to one final release that removes its crushed depth
+    once.  The foot's balance and the total energy close (the exact rod solver)."""
+    res = R.solve(lift_blow())
+    assert res.status == 0, res.message
+    rows = res.event_rows[res.event_rows[:, R.V_WHERE] == R.WHERE_FOOT]
+    kinds = [R.EVENT_NAMES[int(k)] for k in rows[:, R.V_KIND]]
+    i = kinds.index("retouch")
+    assert kinds[i - 1] == "release" and kinds[-1] == "release" and "contact" not in kinds
+    # the release before it cleared the crater; the retouch takes it back, peak and all
+    assert rows[i - 1, R.V_SURFACE] > rows[i - 2, R.V_SURFACE]
+    assert rows[i, R.V_SURFACE] == rows[i - 2, R.V_SURFACE]
+    assert rows[i, R.V_PEAK] == rows[i - 1, R.V_PEAK] > 0.0
+    assert rows[i, R.V_PHASE] == R.PH_K2
+    # one removal for the blow: the advance is the final release's surface
+    assert res.counters["advance"] == pytest.approx(rows[-1, R.V_SURFACE], rel=1e-12)
+    e0 = res.ledger["total_energy"][0]
+    assert abs(foot_balance(res)).max() <= 1e-11 * e0
+    assert np.max(np.abs(res.ledger["total_energy"] - e0)) <= 1e-10 * e0
+
+
+def test_a_retouch_restores_the_rock_and_keeps_the_spring_continuous():
+    """_foot_event on its own: an episode on the unloading line, released (the removal clears
+    its crushed depth, the spring's energy booked to the dashpot), the surface relaxed part of
+    the way back; touched again with the spring above F_c it is a retouch, the rock's state
+    before the release is back and the spring holds what it held relaxed (its energy taken
+    back from the dashpot's); with the spring below F_c it is a new contact on virgin rock."""
+    k1, k2, fc, c = 1.0e7, 2.0e7, 100.0, 150.0
+    foot = R.Foot(kind="rock", k1=k1, k2=k2, threshold=fc, removal=True, damping=c)
+    ep = R._end_params(None, foot)
+    for held, expect in ((300.0, R.EV_RETOUCH), (60.0, R.EV_CONTACT)):
+        st = np.zeros(R.S_SIZE)
+        d_max = 50e-6
+        st[R.S_PHASE], st[R.S_SURFACE], st[R.S_DMAX] = R.PH_K2, 1e-3, d_max
+        st[R.S_DR] = R.permanent_penetration(d_max, k1, k2, fc)
+        st[R.S_COMMITTED], st[R.S_ADVANCE], st[R.S_PEAK] = 1e-4, 2e-5, 700.0
+        st[R.S_W] = st[R.S_SURFACE] + st[R.S_DR] + 400.0 / k2       # the spring: 400 N
+        before = st.copy()
+        assert R._foot_event(ep, st, R.EV_RELEASE, 0.0) == R.EV_RELEASE
+        assert st[R.S_SURFACE] == before[R.S_SURFACE] + before[R.S_DR] and st[R.S_DMAX] == 0
+        st[R.S_W] = st[R.S_SURFACE] + held / k2             # relaxed to `held`, touched
+        w = st[R.S_W]
+        total = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
+        assert R._foot_event(ep, st, R.EV_CONTACT, 1e-6) == expect
+        after = R._foot_elastic_energy(foot, st) + R._dissipation(foot, st) + st[R.S_RADIATED]
+        assert after == pytest.approx(total, rel=1e-12) and st[R.S_W] == w
+        if expect == R.EV_RETOUCH:
+            for k in (R.S_SURFACE, R.S_DMAX, R.S_DR, R.S_COMMITTED, R.S_ADVANCE, R.S_PEAK):
+                assert st[k] == before[k], k
+            assert st[R.S_PHASE] == R.PH_K2
+            assert k2 * (st[R.S_W] - st[R.S_SURFACE] - st[R.S_DR]) == pytest.approx(held)
+        else:
+            assert st[R.S_DMAX] == 0.0 and st[R.S_PEAK] == 0.0 and st[R.S_PHASE] == R.PH_K2

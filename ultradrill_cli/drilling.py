@@ -209,8 +209,10 @@ def _elastic_blows(cfg: DrillConfig, u0: float, f: float) -> Blows:
         return float(led[key][-1] - led[key][i_w])
 
     late = res.t >= t_w
-    ends = (res.kind == "rock_release") & late
+    ends = res.blow_ends & late
     idx = np.flatnonzero(ends)
+    # what each blow removed: the surface's advance at its release (a lift inside the blow
+    # is not a release: its retouch took the surface back)
     surface = res.rock_surface
     before = np.where(idx > 0, surface[np.maximum(idx - 1, 0)], s.initial.x0)
     removed = np.asarray(before - surface[idx], float)

@@ -34,11 +34,14 @@ from .impact import EventTable
 KINDS = {("top", "contact"): "stem", ("top", "separation"): "release", ("top", "horn"): "horn",
          ("foot", "contact"): "rock_contact", ("foot", "release"): "rock_release",
          ("foot", "crush"): "rock_crush", ("foot", "unload"): "rock_unload",
+         ("foot", "retouch"): "rock_retouch",
          ("top", "horn_release"): "horn_release", ("top", "pinch"): "pinch"}
 """The rod solver's events as the free mass's event kinds: ``stem`` the block landing on the
 stem's top, ``release`` its leaving it, ``horn_release`` its leaving the horn it rode,
 ``pinch`` the stem carrying it up to the horn (the exact solver stops there; on the lattice the
-pinched phase begins).  On the lattice, from the pinched phase, ``release`` is the top leaving
+pinched phase begins); ``rock_retouch`` the foot back on the rock before it has sprung back
+(the release before it undone: the blow goes on, :func:`rod._foot_event`).  On the lattice,
+from the pinched phase, ``release`` is the top leaving
 the block on the face and ``horn_release`` the face leaving it on the top."""
 
 STATUS = {0: 0, 3: 1, 4: 2, 2: 4, 1: 2, 5: 3}
@@ -195,6 +198,21 @@ class ElasticImpactResult(EventTable):
                 out[i] = self.t[i] - last >= round_trip
         return out
 
+    @property
+    def blow_ends(self) -> np.ndarray:
+        """Which events end a blow: the foot's releases from the rock but those the foot
+        comes back from before the rock has sprung back (``rock_retouch``: a lift inside the
+        blow, the release undone, docs/model.md 5.7.3)."""
+        rock = np.flatnonzero(np.char.startswith(self.kind.astype(str), "rock_"))
+        out = np.zeros(len(self.t), bool)
+        rel = rock[self.kind[rock] == "rock_release"]
+        nxt = np.searchsorted(rock, rel, side="right")
+        lifted = np.zeros(len(rel), bool)
+        has = nxt < len(rock)
+        lifted[has] = self.kind[rock[nxt[has]]] == "rock_retouch"
+        out[rel[~lifted]] = True
+        return out
+
     def summary(self) -> dict:
         """JSON-serialisable summary figures (plain floats, ints, str; None when undefined)."""
         stem = self.stem_impacts
@@ -205,7 +223,7 @@ class ElasticImpactResult(EventTable):
             dts = np.diff(ts)
             f_mean = float((n_stem - 1) / (ts[-1] - ts[0]))
             f_std = float(np.std(dts) / np.mean(dts) ** 2)
-        releases = self.kind == "rock_release"
+        releases = self.blow_ends
         peaks = self.rock_peak_force[releases]
         return {
             "status": int(self.status), "message": str(self.message), "mode": "rock",

@@ -681,7 +681,7 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, 
         n_ev += 1
         before = st[S_PHASE]
         if where == WHERE_FOOT:
-            _foot_event(ep, st, kind, te)
+            events[n_ev - 1, V_KIND] = _foot_event(ep, st, kind, te)
         elif before == PH_PINCHED:
             _pinched_event(st, kind)
         elif kind == EV_PINCH:      # the top reaching the block that rides the face

@@ -98,8 +98,11 @@ NQ = len(QUANTITIES)
 # an end's state: its quantities first (slot = index in QUANTITIES), then the rock's
 S_N, S_VEL, S_W, S_MASS_V, S_MASS_X, S_PHASE, S_SURFACE, S_DMAX, S_DR, S_COMMITTED, S_ADVANCE, \
     S_RADIATED, S_RELAX_N, S_RELAX_T, S_HORN_LOSS, S_HORN_WORK, S_PEAK, S_BODY_X, \
-    S_BODY_V = range(19)
-S_SIZE = 19
+    S_BODY_V, S_REL_SURFACE, S_REL_DMAX, S_REL_DR, S_REL_COMMITTED, S_REL_ADVANCE, \
+    S_REL_PEAK = range(25)
+S_SIZE = 25
+# S_REL_*: the rock's state just before the foot's last release (its surface, episode and
+# peak), for a retouch (:func:`_foot_event`)
 
 # an end's parameters
 E_KIND, E_MASS, E_KC, E_STIFFNESS, E_K1, E_K2, E_FC, E_REMOVAL, E_DAMP, E_GRAV, E_HORN, E_A1, \
@@ -117,9 +120,15 @@ FOOT_FREE, FOOT_WALL, FOOT_SPRING, FOOT_ROCK = range(4)
 FOOT_KINDS = ("free", "wall", "spring", "rock")
 PH_CONTACT, PH_FREE, PH_K1, PH_K2, PH_ON_HORN = range(5)
 EV_CONTACT, EV_SEPARATION, EV_RELEASE, EV_CRUSH, EV_UNLOAD, EV_HORN, EV_HORN_RELEASE, \
-    EV_PINCH = range(8)
+    EV_PINCH, EV_RETOUCH = range(9)
 EVENT_NAMES = ("contact", "separation", "release", "crush", "unload", "horn", "horn_release",
-               "pinch")
+               "pinch", "retouch")
+# EV_RETOUCH: a foot contact that goes on with the blow it was released from (the rock's
+# spring had not relaxed to its crushing threshold: :func:`_foot_event`); recorded in place
+# of the contact
+RELAXED = 1e-9
+"""A rock with no threshold (``F_c = 0``) has sprung back from a blow once its spring holds
+less than this fraction of the blow's peak force (:func:`_foot_event`)."""
 ADV_OK, ADV_CHATTER, ADV_PINCH = 0, 1, 2
 """What :func:`advance_end` returns first: the window done, events chattering (more than 8 at
 one instant), or the block pinched between the stem's top and the horn (not modelled)."""
@@ -605,13 +614,40 @@ def _yield(ep, st, n_el, dmax):
 
 @njit(nrt=False)
 def _foot_event(ep, st, kind, t):
-    """The foot's state after an event at ``t`` (the rock law's branches, (M50)-(M51))."""
+    """The foot's state after an event at ``t`` (the rock law's branches, (M50)-(M51)); the
+    kind of event taken: ``kind``, or :data:`EV_RETOUCH` for a contact that goes on with the
+    blow.
+
+    With a dashpot (M68) the rock's spring relaxes after a release (``S_RELAX_N``), and the
+    removal has cleared the crushed depth at the release.  A foot that touches the rock again
+    while its spring still holds more than the crushing threshold ``F_c`` (and, for a rock with
+    none, more than :data:`RELAXED` of the blow's peak: within microseconds, a lift inside the
+    blow as the waves in the stem ring) meets a rock that has not sprung back: the cleared
+    surface would be virgin rock loaded above its crushing line, which the law cannot hold.
+    The release is undone (a retouch): the surface, the episode's deepest point, its
+    permanent penetration and peak are those before the release, and the foot goes on with the
+    blow on its elastic line, the spring's force continuous (``k2 (w - s - d_r)`` is what the
+    relaxed spring holds).  What the dashpot took while the spring relaxed stays booked."""
     if int(ep[E_KIND]) == FOOT_WALL:
         st[S_PHASE] = PH_FREE if kind == EV_RELEASE else PH_CONTACT
         st[S_N] = 0.0
-        return
+        return kind
     k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
     if kind == EV_CONTACT:
+        if ep[E_DAMP] > 0.0:
+            ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
+            if ne > f_c and ne > RELAXED * st[S_REL_PEAK]:
+                st[S_SURFACE], st[S_DMAX], st[S_DR] = (st[S_REL_SURFACE], st[S_REL_DMAX],
+                                                       st[S_REL_DR])
+                st[S_COMMITTED], st[S_ADVANCE] = st[S_REL_COMMITTED], st[S_REL_ADVANCE]
+                st[S_PEAK] = st[S_REL_PEAK]
+                st[S_N] = 0.0
+                st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
+                st[S_RADIATED] -= ne * ne / (2.0 * k2)      # what is left of it
+                st[S_RELAX_N] = 0.0
+                if st[S_PHASE] == PH_K1:    # an episode on its crushing line (F_c = 0)
+                    _yield(ep, st, ne, st[S_DMAX])
+                return EV_RETOUCH
         st[S_N] = 0.0
         st[S_PEAK] = 0.0            # a new contact episode
         st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
@@ -632,6 +668,9 @@ def _foot_event(ep, st, kind, t):
         st[S_DMAX] = st[S_W] - st[S_SURFACE]
         st[S_DR] = permanent_penetration(st[S_DMAX], k1, k2, f_c)
     elif kind == EV_RELEASE:
+        st[S_REL_SURFACE], st[S_REL_DMAX], st[S_REL_DR] = st[S_SURFACE], st[S_DMAX], st[S_DR]
+        st[S_REL_COMMITTED], st[S_REL_ADVANCE] = st[S_COMMITTED], st[S_ADVANCE]
+        st[S_REL_PEAK] = st[S_PEAK]
         if ep[E_DAMP] > 0.0:        # the rock's spring relaxes through its dashpot (M68)
             ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
             st[S_RADIATED] += ne * ne / (2.0 * k2)
@@ -644,6 +683,7 @@ def _foot_event(ep, st, kind, t):
             st[S_SURFACE] += st[S_DR]
             st[S_DMAX] = 0.0
             st[S_DR] = 0.0
+    return kind
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1016,7 +1056,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 if where == WHERE_TOP:
                     _top_event(ep, st, kind, t)
                 else:
-                    _foot_event(ep, st, kind, t)
+                    events[n_ev - 1, V_KIND] = _foot_event(ep, st, kind, t)
                 _event_state(events, n_ev - 1, st)
                 if kind == EV_PINCH:
                     return ADV_PINCH, sent, n_sent, quants, n_q, events, n_ev
@@ -1082,7 +1122,7 @@ def advance_end(where, ep, z, st, arriving, n_arr, hist, n_hist, t0, t1, cx, x, 
                 if where == WHERE_TOP:
                     _top_event(ep, st, kind, t)
                 else:
-                    _foot_event(ep, st, kind, t)
+                    events[n_ev - 1, V_KIND] = _foot_event(ep, st, kind, t)
                 _event_state(events, n_ev - 1, st)
                 if kind == EV_PINCH:
                     return ADV_PINCH, sent, n_sent, quants, n_q, events, n_ev

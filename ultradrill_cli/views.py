@@ -41,7 +41,9 @@ def impedance_groups(res) -> dict:
 IMPACT_EVENT_COLUMNS = [
     ("t", "s", "event time"),
     ("kind", "", "event kind: horn, stem, stick, pinch, release, rock_contact, rock_release, "
-                 "rock_unload, rock_load"),
+                 "rock_unload, rock_load; on the elastic stem also rock_crush, rock_retouch "
+                 "(the foot back on the rock before it sprang back: the blow goes on), "
+                 "horn_release"),
     ("x", "m", "stem top position after the event"),
     ("xdot", "m s-1", "stem velocity after the event"),
     ("y", "m", "block position after the event"),
