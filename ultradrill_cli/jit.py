@@ -156,9 +156,65 @@ def _fill(glb, source, convert):
             glb[name] = convert(value)
 
 
+def source_key(paths) -> str:
+    """A digest of the files ``paths`` (their bytes, in order of name): what numba's cache
+    of the compiled solvers is keyed on."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for path in sorted(str(p) for p in paths):
+        h.update(path.rsplit(os.sep, 1)[-1].encode())
+        with open(path, "rb") as f:
+            h.update(f.read())
+    return h.hexdigest()[:16]
+
+
+def compiled_sources(folder) -> list:
+    """The modules in ``folder`` with functions marked by :func:`njit` (and this one)."""
+    import glob
+
+    out = []
+    for path in glob.glob(os.path.join(folder, "*.py")):
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        if "@njit" in text or path.endswith("jit.py"):
+            out.append(path)
+    return out
+
+
+_CACHE_SET = False
+
+
+def _set_cache_dir(numba) -> None:
+    """Point numba's on-disk cache at ``__pycache__/numba-<key>`` beside the package, the key
+    a digest of the package's modules that numba compiles (:func:`compiled_sources`,
+    :func:`source_key`), unless the user set
+    ``NUMBA_CACHE_DIR``.  numba keys a cached function on its own file's time stamp only, so
+    an edit to a function it calls in another module (``rod._foot_event`` called by the
+    lattice's kernel) left the caller's cached machine code stale; with the key, an edit of
+    any compiled module compiles them all afresh (about 30 s).  The caches of other keys are
+    removed (best effort).  Where the directory cannot be written numba falls back to its own
+    places."""
+    global _CACHE_SET
+    if _CACHE_SET or os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    _CACHE_SET = True
+    import glob
+    import shutil
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    key = source_key(compiled_sources(here))
+    root = os.path.join(here, "__pycache__")
+    for old in glob.glob(os.path.join(root, "numba-*")):
+        if not old.endswith(key):
+            shutil.rmtree(old, ignore_errors=True)
+    numba.config.CACHE_DIR = os.path.join(root, "numba-" + key)
+
+
 def _dispatcher(handle: Compiled):
     import numba
 
+    _set_cache_dir(numba)
     py = handle.py
     glb, fresh = _derived_globals(py, _COMPILED_GLOBALS)
     fn = types.FunctionType(py.__code__, glb, py.__name__, py.__defaults__, py.__closure__)
