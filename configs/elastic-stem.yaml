@@ -19,27 +19,27 @@ simulation:
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
 # (2026-12-16, session 10: the lattice at 32 cells, conservative records, the foot's
-# retouch; about 3 min on 2 cores)
+# retouch, dips inside a step caught; about 2.5 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 146073.54318797955
+  crushing_factor: 146799.43586605016
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 183311.78517615295
+      crushing_factor: 181832.12974765443
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 174677.13954571588
+      crushing_factor: 172499.1506816325
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 74834.686958522
+      crushing_factor: 77183.47667127874
     marble:
       threshold_factor: 1.0
-      crushing_factor: 111818.91649160699
+      crushing_factor: 111594.15604834052
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 148805.4892710751
+      crushing_factor: 150346.90451378448
     granite:
       threshold_factor: 1.0
-      crushing_factor: 117614.99556614667
+      crushing_factor: 117231.10911392537
   data_key: 496495b3ff9e07e3

@@ -468,3 +468,96 @@ def test_a_pinch_during_a_quiet_transit_is_taken_by_the_lattice():
     assert "pinch" in out[0.0][0]
     assert out[1e-6][0] == out[0.0][0]
     assert out[1e-6][1] == pytest.approx(out[0.0][1], rel=1e-9)
+
+
+def test_a_release_dipping_inside_one_step_is_caught():
+    """The foot on a stiff rock's unloading line: its force ``N`` (a line plus an exponential,
+    the spring relaxing through the dashpot) falls below 0 inside a step and is back above it
+    by the step's end.  Sampled at the step's end only the release would be missed; checked
+    at its least value (:func:`lattice._dip`), it fires at the first root, which scipy's
+    root finder on the closed form confirms."""
+    from scipy.optimize import brentq
+
+    h = TAU / 32
+    k2 = 3.56e9
+    foot = R.Foot(kind="rock", k1=4e7, k2=k2, threshold=1e9, removal=True, damping=315.0)
+    ep = R._end_params(None, foot)
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_DMAX], st[R.S_W] = R.PH_K2, 1e-3, 166.4 / k2
+    d0, d1 = -174.9, 260.4 / h
+    q, q0, cx = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE), np.zeros(L.X_SIZE)
+
+    def force(s):
+        L._foot_at(ep, st, Z, d0, d1, s, 0.0, q)
+        return q[L.Q_N]
+
+    ss = np.linspace(0.0, h, 4001)
+    n = np.array([force(x) for x in ss])
+    assert n[0] > 0 and n[-1] > 0 and n.min() < -0.5 * n[0]
+    root = brentq(force, 0.0, ss[np.argmax(n < 0)], xtol=1e-16 * h, rtol=1e-15)
+    L._foot_at(ep, st, Z, d0, d1, 0.0, 0.0, q0)
+    r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+    assert kind == R.EV_RELEASE and cx[L.X_DIPS] == 1
+    assert r == pytest.approx(root, rel=1e-9)
+
+
+def test_a_dip_inside_one_step_is_caught():
+    """An event function that falls below 0 inside a step and is back above it by the step's
+    end.  A line plus an exponential and a parabola (:func:`lattice._dip`) against a dense
+    sampling; the block passing just onto the top and off again within one step (sampled at
+    the step's end only, the landing would be missed: it fires at the parabola's first root);
+    the vibrating face passing just through the block within one step (its gap known by a
+    bound on its curvature, then sampled)."""
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        h = rng.uniform(0.5, 2.0)
+        g0, g1 = rng.uniform(-0.2, 1.0, size=2)
+        s = np.linspace(0.0, h, 400001)
+        if rng.random() < 0.5:
+            c, lam, kap = rng.uniform(-2, 2), rng.uniform(0.01, 30) / h, 0.0
+            x = lam * h
+            f = g0 + (g1 - g0) * s / h + c * (np.expm1(-lam * s) - np.expm1(-x) * s / h)
+        else:
+            c, lam, kap = 0.0, 0.0, rng.uniform(-5, 5)
+            f = g0 + (g1 - g0) * s / h + 0.5 * kap * s * (s - h)
+        sm, vm = L._dip(g0, g1, c, lam, kap, h)
+        if sm > 0:
+            assert vm == pytest.approx(f[1:-1].min(), abs=1e-9) and 0 < sm < h
+        else:
+            assert f[1:-1].min() >= min(g0, g1) - 1e-12       # least at an end
+    h, v0 = TAU / 32, 1.0
+    # the block over the top: gap = delta - v0 s + (v0 / h) s^2, least -v0 h / 8 at h / 2
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=0.0, gravity=0.0)
+    ep = R._end_params(top, None)
+    delta = v0 * h / 8
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_MASS_X], st[R.S_MASS_V] = R.PH_FREE, -delta, v0
+    q, q0, cx = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE), np.zeros(L.X_SIZE)
+    a1 = -v0 * Z / h                # the arriving wave pulls the top down: w = (v0 / h) s^2
+    L._top_at(ep, st, Z, 0.0, a1, 0.0, 0.0, q0)
+    L._top_at(ep, st, Z, 0.0, a1, h, 0.0, q)
+    assert q0[L.Q_G0] > 0 and q[L.Q_G0] > 0         # clear at both ends of the step
+    r, kind = L._fires(R.WHERE_TOP, ep, st, Z, 0.0, a1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+    assert kind == R.EV_CONTACT and cx[L.X_DIPS] == 1
+    assert r == pytest.approx(h * (1 - math.sqrt(0.5)) / 2, rel=1e-9)
+    # the face at its lowest in mid-step, the block at rest just above that: the face's gap
+    # X - face = A cos(w (s - h/2)) - (A - delta) dips to -delta at h / 2
+    amp, freq = 22e-6, 16140.0
+    w = 2 * math.pi * freq
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=0.0, gravity=0.0, horn_gap=1e-3,
+                horn_amplitude=amp, horn_frequency=freq, horn_phase=-w * h / 2 - math.pi)
+    ep = R._end_params(top, None)
+    delta = amp * w * w * h * h / 64
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_MASS_X], st[R.S_W] = R.PH_FREE, ep[R.E_HORN] + amp - delta, 1.0
+    L._top_at(ep, st, Z, 0.0, 0.0, 0.0, 0.0, q0)
+    L._top_at(ep, st, Z, 0.0, 0.0, h, 0.0, q)
+    assert q0[L.Q_G1] > 0 and q[L.Q_G1] > 0
+    s = np.linspace(0, h, 10001)
+    face = ep[R.E_HORN] - amp * np.cos(w * s + top.horn_phase)
+    assert (st[R.S_MASS_X] - face).min() == pytest.approx(-delta, rel=1e-6)
+    cx[:] = 0.0
+    r, kind = L._fires(R.WHERE_TOP, ep, st, Z, 0.0, 0.0, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+    assert kind == R.EV_HORN and cx[L.X_DIPS] == 1
+    root = h / 2 - math.acos(1 - delta / amp) / w     # the first crossing
+    assert r == pytest.approx(root, rel=1e-9)

@@ -116,11 +116,16 @@ from .rod import (
 )
 
 # quantities of an end at a local time (a small array)
-Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1, Q_BX, Q_BV, Q_LAM, Q_CO, Q_CV, Q_CN = range(14)
-Q_SIZE = 14
+(Q_N, Q_VEL, Q_W, Q_MV, Q_MX, Q_OUT, Q_G0, Q_G1, Q_BX, Q_BV, Q_LAM, Q_CO, Q_CV, Q_CN,
+ Q_SHAPE, Q_C0, Q_K0, Q_C1, Q_K1, Q_M1) = range(20)
+Q_SIZE = 20
 """``Q_LAM``, ``Q_CO``, ``Q_CV``, ``Q_CN``: on a stretch from ``s = 0`` the sent wave, the
 end's velocity and its force are each a line plus ``C exp(-lam s)``: the rate ``lam`` and the
-three ``C`` (0 where the law is linear), for the exact integrals of :func:`_moments`."""
+three ``C`` (0 where the law is linear), for the exact integrals of :func:`_moments`.
+``Q_SHAPE``: which of the two event functions is a line plus ``Q_C0 exp(-lam s)`` plus
+``Q_K0 s^2 / 2`` (bit 1; ``Q_C1``, ``Q_K1`` and bit 2 the second), one of the two terms 0:
+their least value inside a step is then known in closed form (:func:`_dip`).  Bit 4: the
+second (the horn's gap, a cosine) has a second derivative of at most ``Q_M1`` in size."""
 
 PH_PINCHED = 5
 """The top's phase with the block held between the horn's face and the stem's top (the
@@ -148,13 +153,17 @@ energy exactly."""
 # the kernel's context: in and out
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
- X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS) = range(22)
-X_SIZE = 22
+ X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
+ X_DIPS) = range(23)
+X_SIZE = 23
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
 
 BISECTIONS = 60
+DIP_SAMPLES = 8
+"""Samples inside a step of an event function known only by a bound on its curvature (the
+horn's gap) where the bound does not clear it."""
 STEP_EVENTS = 4096
 """Events one end may have in one step (or one quiet transit); beyond, the run stops as
 chattering."""
@@ -247,6 +256,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     t = t0 + s
     ph = st[S_PHASE]
     k0, k1 = -1, -1
+    q[Q_SHAPE] = 0.0
     if ph == PH_PINCHED:
         _pinched_at(ep, st, z, a0, a1, s, t0, q)
         return EV_SEPARATION, EV_HORN_RELEASE
@@ -258,6 +268,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
         x += st[S_MASS_X]
         cv = st[S_MASS_V] - (alpha - beta / lam) / lam
         q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = lam, cv, z * cv, z * cv
+        q[Q_SHAPE], q[Q_C0], q[Q_K0] = 1.0, z * cv, 0.0         # the separation: N
         q[Q_N] = z * v + 2.0 * a - f0
         q[Q_VEL], q[Q_W], q[Q_MV], q[Q_MX] = v, x, v, x
         q[Q_OUT] = z * v + a
@@ -267,6 +278,9 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
             # the horn striking the block on the top (eq. 11 on the block, the top follows)
             q[Q_G1] = x - _horn_face(ep, st, s, t)
             k1 = EV_HORN
+            # |x''| <= |p1| + lam |cv| (x' = v), the face's |b''| + A w^2
+            q[Q_SHAPE] = 5.0
+            q[Q_M1] = (abs(beta / lam) + lam * abs(cv) + _face_curvature(ep))
         return k0, k1
     q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
     q[Q_N] = 0.0
@@ -289,10 +303,12 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     q[Q_MV] = st[S_MASS_V] + g * s
     q[Q_MX] = st[S_MASS_X] + st[S_MASS_V] * s + 0.5 * g * s * s
     q[Q_G0] = q[Q_W] - q[Q_MX]
+    q[Q_SHAPE], q[Q_C0], q[Q_K0] = 1.0, 0.0, -2.0 * a1 / z - g     # the landing: a parabola
     k0 = EV_CONTACT
     if not math.isinf(ep[E_HORN]):
         q[Q_G1] = q[Q_MX] - _horn_face(ep, st, s, t)
         k1 = EV_HORN
+        q[Q_SHAPE], q[Q_M1] = 5.0, abs(g) + _face_curvature(ep)
     return k0, k1
 
 
@@ -389,6 +405,9 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     ph = st[S_PHASE]
     if ph == PH_FREE:
         q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
+        # the touch: a parabola, unless the surface still relaxes (not certified then)
+        relaxing = c > 0.0 and st[S_RELAX_N] != 0.0
+        q[Q_SHAPE], q[Q_C0], q[Q_K0] = 0.0 if relaxing else 1.0, 0.0, -2.0 * d1 / z
         q[Q_N] = 0.0
         q[Q_VEL] = 2.0 * d / z
         q[Q_W] = st[S_W] + 2.0 * (d0 * s + 0.5 * d1 * s * s) / z
@@ -416,6 +435,12 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     # the spring's force n = line + cn exp(-lam s); velocity, force and sent wave follow
     cn = n0 - (alpha - beta / lam) / lam
     q[Q_LAM], q[Q_CV], q[Q_CN], q[Q_CO] = lam, -cn / zc, cn * z / zc, cn * z / zc
+    # the events: unload 2 d - n (K1); release N, crush envelope - n (K2)
+    q[Q_K0], q[Q_K1], q[Q_C1] = 0.0, 0.0, -cn
+    if ph == PH_K1:
+        q[Q_SHAPE], q[Q_C0] = 1.0, -cn
+    else:
+        q[Q_SHAPE], q[Q_C0] = 3.0, cn * z / zc
     vel = (2.0 * d - n) / zc
     q[Q_VEL] = vel
     q[Q_N] = n + c * vel
@@ -490,11 +515,49 @@ def _jumps(kind):
 
 
 @njit(nrt=False)
-def _fires(where, ep, st, z, a0, a1, h, t0, q, tiny_f, tiny_w, n_samp):
+def _face_curvature(ep):
+    """A bound on the horn face's acceleration (the block off it): the body's constant one and
+    the tip's ``A w^2``."""
+    body = abs(ep[E_BODY_A]) if ep[E_BODY_M] > 0.0 else 0.0
+    return body + ep[E_HAMP] * ep[E_HW] * ep[E_HW]
+
+
+@njit(nrt=False)
+def _dip(g0, g1, c, lam, kap, h):
+    """Where inside ``(0, h)`` an event function, a line plus ``c exp(-lam s)`` plus
+    ``kap s^2 / 2`` (one of the two 0) with the values ``g0``, ``g1`` at the ends, is least:
+    ``(s, value)``, ``(-1, inf)`` if it has no inner minimum."""
+    if not (abs(g0) < math.inf and abs(g1) < math.inf):
+        return -1.0, math.inf      # a threshold at infinity: no crushing to find
+    d = g1 - g0
+    if c != 0.0 and lam * h > 0.0:
+        # a minimum of f = a maximum of -f (:func:`_inner_max`)
+        x = lam * h
+        om = -math.expm1(-x)
+        w = (d / c + om) / x
+        if not (w > 0.0) or c < 0.0:
+            return -1.0, math.inf
+        u = -math.log(w) / x
+        if not (0.0 < u < 1.0):
+            return -1.0, math.inf
+        return u * h, g0 + d * u + c * (math.expm1(-x * u) + om * u)
+    if kap > 0.0 and h > 0.0:
+        u = 0.5 - d / (kap * h * h)
+        if not (0.0 < u < 1.0):
+            return -1.0, math.inf
+        return u * h, g0 + d * u + 0.5 * kap * h * h * u * (u - 1.0)
+    return -1.0, math.inf
+
+
+@njit(nrt=False)
+def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
     """The first event on ``(0, h]``: ``(local time, kind)``, ``(-1, -1)`` if none (``q`` then
-    holds the end's quantities at ``h``).  The
-    event functions are sampled at ``n_samp`` equal steps and bisected on the first sample
-    below ``-tiny`` (a dip between samples is missed: not certified, as the rod solver's)."""
+    holds the end's quantities at ``h``; ``q0`` holds them at 0).  The event functions are
+    sampled at ``n_samp`` equal steps and bisected on the first sample below ``-tiny``.  With
+    one sample, a function whose form is known (``Q_SHAPE``) is also checked at its least
+    value inside the step (:func:`_dip`): a dip that comes back above 0 by the step's end is
+    caught (counted in ``cx[X_DIPS]``); the others' dips between samples are missed (not
+    certified, as the rod solver's)."""
     lo = 0.0
     for j in range(1, n_samp + 1):
         s = h * j / n_samp
@@ -502,6 +565,34 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, tiny_f, tiny_w, n_samp):
         v0, v1 = q[Q_G0], q[Q_G1]
         f0 = k0 >= 0 and v0 < -_tiny(k0, tiny_f, tiny_w)
         f1 = k1 >= 0 and v1 < -_tiny(k1, tiny_f, tiny_w)
+        hi0, hi1 = s, s
+        if n_samp == 1 and q[Q_SHAPE] > 0.0:
+            # (each function not below at the end: the other's crossing may come later)
+            found = f0 or f1
+            shape = int(q[Q_SHAPE])
+            if k0 >= 0 and shape & 1 and not f0:
+                sm, vm = _dip(q0[Q_G0], v0, q[Q_C0], q[Q_LAM], q[Q_K0], s)
+                if vm < -_tiny(k0, tiny_f, tiny_w):
+                    f0, hi0 = True, sm
+            if k1 >= 0 and shape & 2 and not f1:
+                sm, vm = _dip(q0[Q_G1], v1, q[Q_C1], q[Q_LAM], q[Q_K1], s)
+                if vm < -_tiny(k1, tiny_f, tiny_w):
+                    f1, hi1 = True, sm
+            if k1 >= 0 and shape & 4 and not f1:
+                # the horn's gap: above the chord less M s^2 / 8; where that bound does not
+                # clear it, sampled inside the step (not certified there)
+                tiny = _tiny(k1, tiny_f, tiny_w)
+                if min(q0[Q_G1], v1) - 0.125 * q[Q_M1] * s * s < -tiny:
+                    for i in range(1, DIP_SAMPLES):
+                        si = s * i / DIP_SAMPLES
+                        _at(where, ep, st, z, a0, a1, si, t0, q)
+                        if q[Q_G1] < -tiny:
+                            f1, hi1 = True, si
+                            break
+                    if not f1:
+                        _at(where, ep, st, z, a0, a1, s, t0, q)     # the step's end again
+            if (f0 or f1) and not found or (found and (hi0 < s or hi1 < s)):
+                cx[X_DIPS] += 1.0
         if f0 or f1:
             best, kind = -1.0, -1
             for e in range(2):
@@ -509,7 +600,7 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, tiny_f, tiny_w, n_samp):
                     continue
                 ke = k0 if e == 0 else k1
                 tiny = _tiny(ke, tiny_f, tiny_w)
-                a, b = lo, s
+                a, b = lo, (hi0 if e == 0 else hi1)
                 for _ in range(BISECTIONS):
                     mid = 0.5 * (a + b)
                     if mid <= a or mid >= b:
@@ -647,8 +738,8 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, 
         # an event function already below its tolerance (a front arriving): at this instant
         r, kind = _outside(k0, k1, q0, cx[X_TINY_F], cx[X_TINY_W])
         if kind < 0:
-            r, kind = _fires(where, ep, st, z, a0, a1, rem, t + s_from + s, q,
-                             cx[X_TINY_F], cx[X_TINY_W], n_samp)
+            r, kind = _fires(where, ep, st, z, a0, a1, rem, t + s_from + s, q, q0,
+                             cx[X_TINY_F], cx[X_TINY_W], n_samp, cx)
         pinched = where == WHERE_TOP and st[S_PHASE] == PH_PINCHED
         if kind < 0:
             if pinched:
@@ -1259,7 +1350,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     quiet_steps=int(cx[X_QUIET_STEPS]), quiets=int(cx[X_QUIETS]),
                     jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
                     steps_on_top=int(cx[X_ON_TOP]), steps_on_horn=int(cx[X_ON_HORN]),
-                    jump_attempts=int(cx[X_ATTEMPTS]), split_overflows=int(cx[X_OVERFLOW]),
+                    jump_attempts=int(cx[X_ATTEMPTS]), dips=int(cx[X_DIPS]),
+                    split_overflows=int(cx[X_OVERFLOW]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
