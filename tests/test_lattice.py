@@ -46,6 +46,82 @@ def figures(res):
             "peak_n": rel[R.V_PEAK], "advance_m": rel[R.V_SURFACE]}
 
 
+def test_the_vibration_energy_is_the_rods_less_its_rigid_motion_and_mean_strain():
+    """``rod_vibration_energy`` (the waves' variance over the rod) against the rod's state
+    itself: the force ``N = f + g`` and velocity ``v = (f - g) / Z`` at each point, the
+    down wave there sent ``x / c`` ago by the top and the up wave ``(L - x) / c`` ago by the
+    foot, integrated exactly between the waves' breakpoints: ``int N^2 / 2EA + rho A v^2 / 2``
+    less the rigid-body
+    motion's ``P^2 / 2M`` and the mean strain's.  Random records (up to three segments a
+    step); and a rod moving rigidly under a uniform preload has none."""
+    n, dt = 16, TAU / 16
+    rng = np.random.default_rng(7)
+
+    def value(row, t):
+        t = min(max(t, 0.0), dt)        # a point within rounding of a step's edge
+        j = max(int(np.searchsorted(row[1:1 + 3 * int(row[L.W_N]):3], t, side="right")) - 1, 0)
+        s0 = row[1 + 3 * j]
+        s1 = row[1 + 3 * (j + 1)] if j + 1 < row[L.W_N] else dt
+        return row[2 + 3 * j] + (row[3 + 3 * j] - row[2 + 3 * j]) * (t - s0) / (s1 - s0)
+
+    for case in range(6):
+        down, up = np.zeros((n + 1, L.W_SIZE)), np.zeros((n + 1, L.W_SIZE))
+        for w in (down, up):
+            for i in range(n + 1):
+                ns = rng.integers(1, 4)
+                cuts = np.sort(rng.uniform(0, dt, ns - 1))
+                w[i, L.W_N] = ns
+                for j in range(ns):
+                    w[i, 1 + 3 * j] = 0.0 if j == 0 else cuts[j - 1]
+                    w[i, 2 + 3 * j], w[i, 3 + 3 * j] = rng.normal(50.0, 300.0, 2)
+        if case == 0:       # rigid motion at 2 m/s down under 40 N: no vibration
+            down[:, 1:] = up[:, 1:] = 0.0
+            down[:, L.W_N] = up[:, L.W_N] = 1.0
+            down[:, 2:4], up[:, 2:4] = 0.5 * (40.0 + Z * 2.0), 0.5 * (40.0 - Z * 2.0)
+        k = int(rng.integers(n, 5 * n))
+        i_f, i_g = L.sent_integrals(down, up, k, n, dt)
+        vib = L.vibration_energy(down, up, k, n, Z, dt)
+        # the rod's state: between the breakpoints of both waves (where each is a line) by
+        # two-point Gauss-Legendre, exact for the squares of lines
+        cuts = {0.0, TAU}
+        for w, down_wave in ((down, True), (up, False)):
+            for i in range(k - n - 1, k + 1):
+                row = w[i % (n + 1)]
+                for jj in range(int(row[L.W_N])):
+                    sent = i * dt + row[1 + 3 * jj]
+                    for t0 in (sent, i * dt + dt):
+                        x = k * dt - t0 if down_wave else TAU - (k * dt - t0)
+                        if 0.0 < x < TAU:
+                            cuts.add(x)
+        cuts = np.array(sorted(cuts))
+        a, b = cuts[:-1], cuts[1:]
+        half, mid = 0.5 * (b - a), 0.5 * (a + b)
+        xi = np.concatenate([mid - half / math.sqrt(3), mid + half / math.sqrt(3)])
+        wts = np.concatenate([half, half])
+        f = np.empty(len(xi))
+        g = np.empty(len(xi))
+        for q, x in enumerate(xi):
+            sent = k * dt - x                          # the down wave there, sent then
+            i = int(math.floor(sent / dt))
+            f[q] = value(down[i % (n + 1)], sent - i * dt)
+            sent = k * dt - (TAU - x)                  # the up wave there
+            i = int(math.floor(sent / dt))
+            g[q] = value(up[i % (n + 1)], sent - i * dt)
+        nn, v = f + g, (f - g) / Z
+        c = STEEL.wave_speed
+        ea, rho_a, length = Z * c, Z / c, STEEL.length
+        dx = wts * c                                   # time along the rod to length
+        total = np.sum((nn ** 2 / (2 * ea) + 0.5 * rho_a * v ** 2) * dx)
+        mom = np.sum(rho_a * v * dx)
+        mean_n = np.sum(nn * dx) / length
+        brute = total - mom ** 2 / (2 * rho_a * length) - mean_n ** 2 * length / (2 * ea)
+        scale = total
+        assert mom == pytest.approx(i_f - i_g, rel=1e-12, abs=1e-12 * Z * TAU)
+        assert vib == pytest.approx(brute, abs=1e-12 * scale), case
+        if case == 0:
+            assert abs(vib) < 1e-12 * scale and total > 0
+
+
 def test_saint_venant_until_the_first_reflection():
     """A mass striking the preloaded stem: until the wave's round trip the block-top force is
     Z v0 exp(-Z t / m) (M63), which the lattice solves in closed form on each step (the wave

@@ -863,6 +863,29 @@ def rod_energy(down, up, k, n, z, dt):
 
 
 @njit
+def sent_integrals(down, up, k, n, dt):
+    """``(int f, int g)`` over the last ``tau`` sent (the steps ``k - n .. k - 1``): the rod's
+    momentum is their difference (N s, down), its mean force times ``tau`` their sum."""
+    m = n + 1
+    i_f, i_g = 0.0, 0.0
+    for j in range(n):
+        i = (k - n + j) % m
+        i_f += _row_integral(down[i], dt)
+        i_g += _row_integral(up[i], dt)
+    return i_f, i_g
+
+
+@njit
+def vibration_energy(down, up, k, n, z, dt):
+    """The rod's vibration (J): the waves' energy (:func:`rod_energy`) less the rigid-body
+    motion's ``P^2 / 2M`` and the mean strain's ``N^2 L / 2EA`` (``M = Z tau``,
+    ``EA = Z c``), which is ``(tau / Z) (var f + var g)``, the sent waves' variances over
+    the last ``tau``."""
+    i_f, i_g = sent_integrals(down, up, k, n, dt)
+    return rod_energy(down, up, k, n, z, dt) - (i_f * i_f + i_g * i_g) / (z * n * dt)
+
+
+@njit
 def _reserve(a, rows):
     """``a``, or a copy of it with at least ``rows`` rows."""
     if rows <= a.shape[0]:
@@ -1241,8 +1264,10 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
 
     Returns a :class:`rod.RodResult` (no pieces; the ledger at the start, at each of ``marks``
     (s) and at the end, with ``quiet_removed``, the energy the quiet jumps took out, in its
-    balance; counters ``steps``, ``quiet_steps``, ``quiets``).  Ends: a ``mass`` top in direct
-    contact (or its block in flight, a vibrating horn and a free body), a ``rock`` foot.
+    balance, ``rod_momentum`` (N s, down) and ``rod_vibration_energy``, the waves' energy less
+    the rigid-body motion's and the mean strain's (J); counters ``steps``, ``quiet_steps``,
+    ``quiets``).  Ends: a ``mass`` top in direct contact (or its block in flight, a vibrating
+    horn and a free body), a ``rock`` foot.
     ``p.jump``: the free flights of stem and block are jumped (:func:`_flight_jump`; only
     past ``p.sample_until``); counter ``jumped_steps``.
     ``p.kernel = "python"`` runs the same functions uncompiled."""
@@ -1258,6 +1283,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     cells = int(cells)
     kern = R._kernel(run, p.kernel)
     energy = R._kernel(rod_energy, p.kernel)
+    integrals = R._kernel(sent_integrals, p.kernel)
+    vibration = R._kernel(vibration_energy, p.kernel)
     z, tau = rod.impedance, rod.transit_time
     dt = tau / cells
     fall = 2 * abs(top.gravity) * (top.gap + (top.horn_gap if math.isfinite(top.horn_gap)
@@ -1291,12 +1318,15 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     n_ev = n_smp = 0
     k_end = int(math.ceil(p.duration / dt - 1e-9))
     stops = sorted({min(k_end, max(0, int(round(t / dt)))) for t in marks} | {k_end})
-    t_win, ledger = [], {k: [] for k in ("rod_energy", "mass_energy", "foot_elastic_energy",
+    t_win, ledger = [], {k: [] for k in ("rod_energy", "rod_momentum", "rod_vibration_energy",
+                                         "mass_energy", "foot_elastic_energy",
                                          "foot_work", "dissipation", "radiated", "horn_work",
                                          "horn_loss", "quiet_removed", "total_energy")}
 
     def record(k):
         rod_e = float(energy(down, up, k, cells, z, dt))
+        i_f, i_g = integrals(down, up, k, cells, dt)
+        vib = float(vibration(down, up, k, cells, z, dt))
         mass_e = (0.5 * top.mass * top_st[R.S_MASS_V] ** 2 - top.mass * top.gravity
                   * top_st[R.S_MASS_X] + top_st[R.S_HORN_LOSS] - top_st[R.S_HORN_WORK]
                   - top.force * top_st[R.S_W]
@@ -1306,7 +1336,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
         diss = R._dissipation(foot, foot_st)
         rad = float(foot_st[R.S_RADIATED])
         t_win.append(k * dt)
-        for key, val in (("rod_energy", rod_e), ("mass_energy", mass_e),
+        for key, val in (("rod_energy", rod_e), ("rod_momentum", i_f - i_g),
+                         ("rod_vibration_energy", vib), ("mass_energy", mass_e),
                          ("foot_elastic_energy", elastic), ("foot_work", elastic + diss + rad),
                          ("dissipation", diss), ("radiated", rad),
                          ("horn_work", float(top_st[R.S_HORN_WORK])),
