@@ -188,25 +188,30 @@ _CACHE_SET = False
 def _set_cache_dir(numba) -> None:
     """Point numba's on-disk cache at ``__pycache__/numba-<key>`` beside the package, the key
     a digest of the package's modules that numba compiles (:func:`compiled_sources`,
-    :func:`source_key`), unless the user set
-    ``NUMBA_CACHE_DIR``.  numba keys a cached function on its own file's time stamp only, so
-    an edit to a function it calls in another module (``rod._foot_event`` called by the
-    lattice's kernel) left the caller's cached machine code stale; with the key, an edit of
-    any compiled module compiles them all afresh (about 30 s).  The caches of other keys are
-    removed (best effort).  Where the directory cannot be written numba falls back to its own
-    places."""
+    :func:`source_key`), unless the user set ``NUMBA_CACHE_DIR``.  numba keys a cached
+    function on its own file's time stamp only, so an edit to a function it calls in another
+    module (``rod._foot_event`` called by the lattice's kernel) left the caller's cached
+    machine code stale; with the key, an edit of any compiled module compiles them all afresh
+    (about 30 s).  The caches of other keys not touched for an hour are removed (best effort:
+    a run still going keeps its own).  Where the directory cannot be written numba falls back
+    to its own places."""
     global _CACHE_SET
     if _CACHE_SET or os.environ.get("NUMBA_CACHE_DIR"):
         return
     _CACHE_SET = True
     import glob
     import shutil
+    import time
 
     here = os.path.dirname(os.path.abspath(__file__))
     key = source_key(compiled_sources(here))
     root = os.path.join(here, "__pycache__")
     for old in glob.glob(os.path.join(root, "numba-*")):
-        if not old.endswith(key):
+        try:
+            stale = time.time() - os.path.getmtime(old) > 3600.0
+        except OSError:
+            continue
+        if stale and not old.endswith(key):     # not one a run started an hour ago uses
             shutil.rmtree(old, ignore_errors=True)
     numba.config.CACHE_DIR = os.path.join(root, "numba-" + key)
 
