@@ -19,27 +19,27 @@ simulation:
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
 # (2026-12-16, session 10: the lattice at 32 cells, conservative records, the foot's
-# retouch, dips inside a step caught; about 2.5 min on 2 cores)
+# retouch, dips inside a step caught, the jump's margins step by step; about 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 146799.43586605016
+  crushing_factor: 146102.78801716986
   leave_one_out:
     red brick:
-      threshold_factor: 1.0
-      crushing_factor: 181832.12974765443
+      threshold_factor: 0.0
+      crushing_factor: 240869.6358210423
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 172499.1506816325
+      crushing_factor: 174343.4822341552
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 77183.47667127874
+      crushing_factor: 73732.2091593327
     marble:
       threshold_factor: 1.0
-      crushing_factor: 111594.15604834052
+      crushing_factor: 111917.93856341859
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 150346.90451378448
+      crushing_factor: 150477.77840302585
     granite:
       threshold_factor: 1.0
-      crushing_factor: 117231.10911392537
+      crushing_factor: 117386.67820191493
   data_key: 496495b3ff9e07e3

@@ -996,15 +996,19 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # dt times the spread of its velocity over the step (a front inside a step can reverse
     # it), and the block's parabola its chord by g dt^2 / 8: a gap clear by that margin at
     # both ends of a step is clear inside it
-    spread_t, spread_f = 0.0, 0.0
+    # (each step end is checked with the larger margin of the two steps it joins; the whole
+    # round trip's bounds with the largest)
+    sp_t, sp_f = np.empty(2 * n), np.empty(2 * n)
     for i in range(2 * n):
         if i < n:
             ra, rd = up[(k - n + i) % m], down[(k - n + i) % m]
         else:       # what the other end sends meanwhile (a sign and f0: the same spread)
             ra, rd = down[(k + i - 2 * n) % m], up[(k + i - 2 * n) % m]
-        spread_t = max(spread_t, 2.0 * _row_spread(ra) / z)
-        spread_f = max(spread_f, 2.0 * _row_spread(rd) / z)
-    margin_t = spread_t * dt + abs(ep_top[E_GRAV]) * dt * dt
+        sp_t[i] = 2.0 * _row_spread(ra) / z
+        sp_f[i] = 2.0 * _row_spread(rd) / z
+    spread_t, spread_f = sp_t.max(), sp_f.max()
+    g_dt2 = abs(ep_top[E_GRAV]) * dt * dt
+    margin_t = spread_t * dt + g_dt2
     margin_f = spread_f * dt
     g = ep_top[E_GRAV]
     x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
@@ -1066,10 +1070,13 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             x = (2 * n * jumps + i + 1) * dt
             bx = x0 + v0 * x + 0.5 * g * x * x
             trend = (lin_t + quad * x) * x
-            if st_top[S_W] + trend + res_t[i] - margin_t - bx <= tol:
+            nxt = (i + 1) % (2 * n)         # the rows repeat each round trip, and their spreads
+            mt = max(sp_t[i], sp_t[nxt]) * dt + g_dt2
+            mf = max(sp_f[i], sp_f[nxt]) * dt
+            if st_top[S_W] + trend + res_t[i] - mt - bx <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
-            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + res_f[i] + margin_f) <= tol:
+            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + res_f[i] + mf) <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
             if horn:
