@@ -44,13 +44,20 @@ def test_an_edited_callee_in_another_module_is_compiled_again(tmp_path):
         def g(x):
             return x + 1.0
         """))
+    (pkg / "plain.py").write_text(textwrap.dedent("""
+        def h(x):
+            return 0.0 * x
+        """))
     (pkg / "caller.py").write_text(textwrap.dedent("""
+        from . import plain as P
         from .callee import g
         from .jit import njit
 
+        hh = njit(P.h)      # a plain function compiled here (as motion does roots')
+
         @njit
         def f(x):
-            return 2.0 * g(x)
+            return 2.0 * g(x) + hh(x)
         """))
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR",
                                                             "NUMBA_DISABLE_JIT")}
@@ -70,4 +77,7 @@ def test_an_edited_callee_in_another_module_is_compiled_again(tmp_path):
     (pkg / "callee.py").write_text((pkg / "callee.py").read_text().replace("1.0", "3.0"))
     os.utime(pkg / "caller.py", ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
     assert run() == 8.0                                  # numba's own key gives 4.0 again
+    (pkg / "plain.py").write_text((pkg / "plain.py").read_text().replace("0.0 * x", "x"))
+    os.utime(pkg / "caller.py", ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
+    assert run() == 9.0                                  # the plain module is in the key
     assert [p.name for p in (pkg / "__pycache__").glob("numba-*")] != [caches[0].name]

@@ -242,3 +242,25 @@ def test_a_retouch_restores_the_rock_and_keeps_the_spring_continuous():
             assert k2 * (st[R.S_W] - st[R.S_SURFACE] - st[R.S_DR]) == pytest.approx(held)
         else:
             assert st[R.S_DMAX] == 0.0 and st[R.S_PEAK] == 0.0 and st[R.S_PHASE] == R.PH_K2
+
+
+def test_a_blow_with_a_lift_ends_at_its_final_release():
+    """``rod.block_blow`` on a soft rock radiating strongly: the foot lifts, is back before the
+    rock has sprung back (a retouch) and leaves for good later.  The blow's contact time runs
+    to that final release (the retouch undid the first), and the run is not cut while the
+    foot is back on the rock."""
+    blow = R.block_blow(STEEL, 0.005, 10.0, 1.77e7, 1.775e7, threshold=114.0, damping=600.0)
+    res = R.solve(R.RodParams(
+        STEEL, R.Top(kind="mass", mass=0.005, velocity=10.0),
+        R.Foot(kind="rock", k1=1.77e7, k2=1.775e7, threshold=114.0, removal=True,
+               damping=600.0), duration=blow.duration_s))
+    foot = [(k, t) for w, k, t in zip(res.event_where, res.event_kind, res.event_t)
+            if w == "foot"]
+    kinds = [k for k, _ in foot]
+    assert "retouch" in kinds and kinds[kinds.index("retouch") - 1] == "release"
+    final = next(t for i, (k, t) in enumerate(foot) if k == "release"
+                 and not (i + 1 < len(foot) and foot[i + 1][0] == "retouch"))
+    assert blow.contact_time_s == pytest.approx(final - TAU, rel=1e-12)
+    first = next(t for k, t in foot if k == "release")
+    assert final - first > 0.1 * TAU            # the lift was not the blow's end
+    assert blow.rock_contacts == 1 + kinds.count("contact")

@@ -170,16 +170,38 @@ def source_key(paths) -> str:
 
 
 def compiled_sources(folder) -> list:
-    """The modules in ``folder`` with functions marked by :func:`njit` (and this one)."""
+    """The modules in ``folder`` that numba compiles from: those with functions marked by
+    :func:`njit` (this one too), and the package modules they import (a plain function there
+    may be compiled by them: ``motion.brent_root_step = njit(roots.brent_root_step)``)."""
     import glob
+    import re
 
-    out = []
+    texts = {}
     for path in glob.glob(os.path.join(folder, "*.py")):
         with open(path, encoding="utf-8") as f:
-            text = f.read()
-        if "@njit" in text or path.endswith("jit.py"):
-            out.append(path)
-    return out
+            texts[os.path.basename(path)[:-3]] = (path, f.read())
+    out = set()
+    for path, text in texts.values():
+        if "njit" in text:
+            out.add(path)
+            for group in re.findall(r"^from \. import ([\w, ]+)", text, re.M):
+                names = [m.split()[0] for m in group.split(",") if m.strip()]   # "x as y"
+                out.update(texts[m][0] for m in names if m in texts)
+            out.update(texts[m][0] for m in re.findall(r"^from \.(\w+) import", text, re.M)
+                       if m in texts)
+    return sorted(out)
+
+
+def _newest(folder) -> float:
+    """The latest modification time of ``folder`` and anything in it."""
+    newest = os.path.getmtime(folder)
+    for base, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            try:
+                newest = max(newest, os.path.getmtime(os.path.join(base, name)))
+            except OSError:
+                pass
+    return newest
 
 
 _CACHE_SET = False
@@ -187,14 +209,17 @@ _CACHE_SET = False
 
 def _set_cache_dir(numba) -> None:
     """Point numba's on-disk cache at ``__pycache__/numba-<key>`` beside the package, the key
-    a digest of the package's modules that numba compiles (:func:`compiled_sources`,
+    a digest of the package's modules that numba compiles from (:func:`compiled_sources`,
     :func:`source_key`), unless the user set ``NUMBA_CACHE_DIR``.  numba keys a cached
     function on its own file's time stamp only, so an edit to a function it calls in another
     module (``rod._foot_event`` called by the lattice's kernel) left the caller's cached
-    machine code stale; with the key, an edit of any compiled module compiles them all afresh
-    (about 30 s).  The caches of other keys not touched for an hour are removed (best effort:
-    a run still going keeps its own).  Where the directory cannot be written numba falls back
-    to its own places."""
+    machine code stale; with the key, an edit of any of those modules compiles them all
+    afresh (about 30 s).  ``NUMBA_CACHE_DIR`` is set too (numba reloads its configuration
+    from the environment; the processes this one starts use the same folder).  The caches of
+    other keys with nothing touched for an hour are removed (best effort: a run still going
+    keeps its own).  Where the folder cannot be written numba falls back to its own places.
+    numba's configuration is the process's: another library's cached functions go to the same
+    folder."""
     global _CACHE_SET
     if _CACHE_SET or os.environ.get("NUMBA_CACHE_DIR"):
         return
@@ -207,13 +232,22 @@ def _set_cache_dir(numba) -> None:
     key = source_key(compiled_sources(here))
     root = os.path.join(here, "__pycache__")
     for old in glob.glob(os.path.join(root, "numba-*")):
+        if old.endswith(key):
+            continue
         try:
-            stale = time.time() - os.path.getmtime(old) > 3600.0
+            stale = time.time() - _newest(old) > 3600.0
         except OSError:
             continue
-        if stale and not old.endswith(key):     # not one a run started an hour ago uses
+        if stale:
             shutil.rmtree(old, ignore_errors=True)
-    numba.config.CACHE_DIR = os.path.join(root, "numba-" + key)
+    path = os.path.join(root, "numba-" + key)
+    try:
+        os.makedirs(path, exist_ok=True)
+        os.utime(path)                  # in use: not stale for the next hour
+    except OSError:
+        pass
+    os.environ["NUMBA_CACHE_DIR"] = path
+    numba.config.CACHE_DIR = path
 
 
 def _dispatcher(handle: Compiled):

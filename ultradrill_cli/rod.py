@@ -2078,7 +2078,8 @@ def _still_touching(events, has_block: bool) -> bool:
     the rock (both start in contact; each contact event reopens one, each separation or release
     closes it)."""
     def open_at_end(where, closing):
-        n_open = 1 + sum(1 for w, k, _, _ in events if w == where and k == "contact")
+        n_open = 1 + sum(1 for w, k, _, _ in events if w == where and k in ("contact",
+                                                                             "retouch"))
         return n_open > sum(1 for w, k, _, _ in events if w == where and k == closing)
     return open_at_end("foot", "release") or (has_block and open_at_end("top", "separation"))
 
@@ -2150,7 +2151,10 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
         p = replace(p, duration=2 * p.duration)    # the figures "after the blow" are not final
     else:
         raise RuntimeError(f"the elastic blow was still in contact after {p.duration:.3g} s")
-    releases = [t for w, k, t, _ in events if w == "foot" and k == "release"]
+    # the first blow's end: its first release that no retouch undid
+    foot_ev = [(k, t) for w, k, t, _ in events if w == "foot"]
+    releases = [t for i, (k, t) in enumerate(foot_ev) if k == "release"
+                and not (i + 1 < len(foot_ev) and foot_ev[i + 1][0] == "retouch")]
     t_rel = releases[0] if releases else float(res.t_win[-1])
     # the first contact episode: its largest force is at its last turning point on the
     # crushing branch (an unload event), or, below the threshold, inside a piece (fine grid)
