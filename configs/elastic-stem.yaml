@@ -19,27 +19,27 @@ simulation:
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
 # (2026-12-16, session 10: the lattice at 32 cells, conservative records, the foot's
-# retouch, dips inside a step caught, the jump's margins step by step; about 3 min on 2 cores)
+# retouch, dips inside a step caught, the jump's exact margins; about 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 146102.78801716986
+  crushing_factor: 145488.6566516722
   leave_one_out:
     red brick:
-      threshold_factor: 0.0
-      crushing_factor: 240869.6358210423
+      threshold_factor: 1.0
+      crushing_factor: 184525.61852229998
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 174343.4822341552
+      crushing_factor: 174544.8474737053
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 73732.2091593327
+      crushing_factor: 74287.63904503663
     marble:
       threshold_factor: 1.0
-      crushing_factor: 111917.93856341859
+      crushing_factor: 113370.18663335894
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 150477.77840302585
+      crushing_factor: 149792.08487896668
     granite:
       threshold_factor: 1.0
-      crushing_factor: 117386.67820191493
+      crushing_factor: 118059.60248410422
   data_key: 496495b3ff9e07e3

@@ -577,6 +577,39 @@ def test_a_release_dipping_inside_one_step_is_caught():
     assert r == pytest.approx(root, rel=1e-9)
 
 
+def test_how_far_a_steps_displacement_bows_from_its_chord():
+    """The flight jump's margins (:func:`lattice._bow_range`): the displacement over a step
+    with the velocity ``sign`` times a step's wave (up to four lines, jumps between them) less
+    its chord, least and largest, against the integral sampled on a fine grid."""
+    dt = 1.0
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        ns = int(rng.integers(1, L.W_NSEG + 1))
+        row = np.zeros(L.W_SIZE)
+        row[L.W_N] = ns
+        cuts = np.sort(rng.uniform(0.0, dt, ns - 1))
+        for j in range(ns):
+            row[1 + 3 * j] = 0.0 if j == 0 else cuts[j - 1]
+            row[2 + 3 * j], row[3 + 3 * j] = rng.normal(0.0, 1.0, 2)
+        sign = rng.choice([-2.0, 0.5])
+        starts = row[1:1 + 3 * ns:3]
+        t = np.union1d(np.linspace(0.0, dt, 200001), starts)   # the kinks sampled too
+        j = np.searchsorted(starts, t, side="right") - 1
+        s0 = starts[j]
+        s1 = np.where(j + 1 < ns, row[1 + 3 * np.minimum(j + 1, ns - 1)], dt)
+        va, vb = sign * row[2 + 3 * j], sign * row[3 + 3 * j]
+        ends = np.append(starts[1:], dt)
+        whole = np.concatenate([[0.0], np.cumsum(0.5 * sign * (row[2:2 + 3 * ns:3]
+                                                               + row[3:3 + 3 * ns:3])
+                                                 * (ends - starts))])
+        u = t - s0             # the integral sampled: whole segments, then the part of one
+        x = whole[j] + va * u + (vb - va) * u * u / (2.0 * (s1 - s0))
+        dev = x - t * whole[-1] / dt
+        lo, hi = L._bow_range(row, sign, dt)
+        assert lo <= 0.0 <= hi
+        assert lo == pytest.approx(dev.min(), abs=1e-8) and hi == pytest.approx(dev.max(), abs=1e-8)
+
+
 def test_a_dip_inside_one_step_is_caught():
     """An event function that falls below 0 inside a step and is back above it by the step's
     end.  A line plus an exponential and a parabola (:func:`lattice._dip`) against a dense

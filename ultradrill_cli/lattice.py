@@ -967,6 +967,31 @@ def _row_spread(row):
 
 
 @njit(nrt=False)
+def _bow_range(row, sign, dt):
+    """How far below and above its chord (``(lo, hi)``, ``lo <= 0 <= hi``) the integral over
+    a step of ``sign`` times a step's wave (its lines) bows: the displacement an end makes
+    over the step with that velocity, less the straight line between its ends.  Exact: the
+    integral is a parabola on each segment, least or largest at a segment's end or where the
+    velocity crosses its step mean."""
+    n_seg = int(row[W_N])
+    mean = sign * _row_integral(row, dt) / dt
+    lo, hi, d = 0.0, 0.0, 0.0
+    for j in range(n_seg):
+        s0 = row[1 + 3 * j]
+        h = (row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt) - s0
+        if h <= 0.0:
+            continue
+        va, vb = sign * row[2 + 3 * j] - mean, sign * row[3 + 3 * j] - mean
+        if (va < 0.0) != (vb < 0.0) and vb != va:
+            u = va * h / (va - vb)              # the velocity at the mean: a turning point
+            e = d + 0.5 * va * u
+            lo, hi = min(lo, e), max(hi, e)
+        d += 0.5 * (va + vb) * h
+        lo, hi = min(lo, d), max(hi, d)
+    return lo, hi
+
+
+@njit(nrt=False)
 def _quad_min(a, b, c, xa, xb):
     """The least of ``a x^2 + b x + c`` on ``[xa, xb]``."""
     lo = min(a * xa * xa + b * xa + c, a * xb * xb + b * xb + c)
@@ -997,19 +1022,29 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # it), and the block's parabola its chord by g dt^2 / 8: a gap clear by that margin at
     # both ends of a step is clear inside it
     # (each step end is checked with the larger margin of the two steps it joins; the whole
-    # round trip's bounds with the largest)
+    # round trip's bounds with the largest).  The margins are exact: how far each end's
+    # displacement bows below (the top, against the block) or above (the foot, against the
+    # rock) its chord over the step (:func:`_bow_range`), the block's parabola its chord by
+    # |g| dt^2 / 8, and a rounding allowance
     sp_t, sp_f = np.empty(2 * n), np.empty(2 * n)
+    g_dt2 = 0.125 * abs(ep_top[E_GRAV]) * dt * dt
     for i in range(2 * n):
+        # the top's velocity (f0 - 2 a) / Z, a what arrives: the foot's wave, which after the
+        # first transit is what the free foot sends, -(the top's own wave); the foot's 2 d / Z,
+        # d the top's wave, after the first transit f0 - (the foot's own)
         if i < n:
-            ra, rd = up[(k - n + i) % m], down[(k - n + i) % m]
-        else:       # what the other end sends meanwhile (a sign and f0: the same spread)
-            ra, rd = down[(k + i - 2 * n) % m], up[(k + i - 2 * n) % m]
-        sp_t[i] = 2.0 * _row_spread(ra) / z
-        sp_f[i] = 2.0 * _row_spread(rd) / z
-    spread_t, spread_f = sp_t.max(), sp_f.max()
-    g_dt2 = abs(ep_top[E_GRAV]) * dt * dt
-    margin_t = spread_t * dt + g_dt2
-    margin_f = spread_f * dt
+            lo, _ = _bow_range(up[(k - n + i) % m], -2.0 / z, dt)
+            _, hi = _bow_range(down[(k - n + i) % m], 2.0 / z, dt)
+        else:
+            lo, _ = _bow_range(down[(k + i - 2 * n) % m], 2.0 / z, dt)
+            _, hi = _bow_range(up[(k + i - 2 * n) % m], -2.0 / z, dt)
+        sp_t[i] = -lo + g_dt2
+        sp_f[i] = hi
+    scale_w = abs(st_top[S_W]) + abs(st_top[S_MASS_X]) + abs(st_foot[S_W])
+    slack = 1e-13 * scale_w + 1e-12 * (sp_t.max() + sp_f.max())
+    sp_t += slack
+    sp_f += slack
+    margin_t, margin_f = sp_t.max(), sp_f.max()
     g = ep_top[E_GRAV]
     x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
     tol = cx[X_TINY_W]
@@ -1070,9 +1105,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             x = (2 * n * jumps + i + 1) * dt
             bx = x0 + v0 * x + 0.5 * g * x * x
             trend = (lin_t + quad * x) * x
-            nxt = (i + 1) % (2 * n)         # the rows repeat each round trip, and their spreads
-            mt = max(sp_t[i], sp_t[nxt]) * dt + g_dt2
-            mf = max(sp_f[i], sp_f[nxt]) * dt
+            nxt = (i + 1) % (2 * n)         # the rows repeat each round trip (but for f0)
+            mt = max(sp_t[i], sp_t[nxt])
+            mf = max(sp_f[i], sp_f[nxt])
             if st_top[S_W] + trend + res_t[i] - mt - bx <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
