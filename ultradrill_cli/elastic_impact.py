@@ -203,14 +203,11 @@ class ElasticImpactResult(EventTable):
         """Which events end a blow: the foot's releases from the rock but those the foot
         comes back from before the rock has sprung back (``rock_retouch``: a lift inside the
         blow, the release undone, docs/model.md 5.7.3)."""
+        from . import rod as R
+
         rock = np.flatnonzero(np.char.startswith(self.kind.astype(str), "rock_"))
         out = np.zeros(len(self.t), bool)
-        rel = rock[self.kind[rock] == "rock_release"]
-        nxt = np.searchsorted(rock, rel, side="right")
-        lifted = np.zeros(len(rel), bool)
-        has = nxt < len(rock)
-        lifted[has] = self.kind[rock[nxt[has]]] == "rock_retouch"
-        out[rel[~lifted]] = True
+        out[rock[R.blow_ends(self.kind[rock], "rock_release", "rock_retouch")]] = True
         return out
 
     def summary(self) -> dict:

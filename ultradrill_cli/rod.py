@@ -634,22 +634,17 @@ def _foot_event(ep, st, kind, t):
         return kind
     k1, k2, f_c = ep[E_K1], ep[E_K2], ep[E_FC]
     if kind == EV_CONTACT:
+        taken = EV_CONTACT
         if ep[E_DAMP] > 0.0:
             ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
-            if ne > f_c and ne > RELAXED * st[S_REL_PEAK]:
+            if ne > f_c and ne > RELAXED * st[S_REL_PEAK]:      # a retouch: the release undone
                 st[S_SURFACE], st[S_DMAX], st[S_DR] = (st[S_REL_SURFACE], st[S_REL_DMAX],
                                                        st[S_REL_DR])
                 st[S_COMMITTED], st[S_ADVANCE] = st[S_REL_COMMITTED], st[S_REL_ADVANCE]
-                st[S_PEAK] = st[S_REL_PEAK]
-                st[S_N] = 0.0
-                st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
-                st[S_RADIATED] -= ne * ne / (2.0 * k2)      # what is left of it
-                st[S_RELAX_N] = 0.0
-                if st[S_PHASE] == PH_K1:    # an episode on its crushing line (F_c = 0)
-                    _yield(ep, st, ne, st[S_DMAX])
-                return EV_RETOUCH
+                taken = EV_RETOUCH
         st[S_N] = 0.0
-        st[S_PEAK] = 0.0            # a new contact episode
+        # a new contact episode, or the blow's own going on
+        st[S_PEAK] = st[S_REL_PEAK] if taken == EV_RETOUCH else 0.0
         st[S_PHASE] = PH_K1 if max(st[S_DMAX], f_c / k2) <= st[S_DR] else PH_K2
         if ep[E_DAMP] > 0.0:        # met before its spring had relaxed: what is left of it
             ne = k2 * (st[S_W] - st[S_SURFACE] - st[S_DR])
@@ -657,6 +652,7 @@ def _foot_event(ep, st, kind, t):
             st[S_RELAX_N] = 0.0
             if st[S_PHASE] == PH_K1:        # straight onto the crushing line (F_c = 0)
                 _yield(ep, st, ne, st[S_DMAX])
+        return taken
     elif kind == EV_CRUSH:
         d = st[S_W] - st[S_SURFACE]
         n_el = st[S_N] if ep[E_DAMP] == 0.0 else k2 * (d - st[S_DR])
@@ -2073,6 +2069,15 @@ BLOW_EXTENSIONS = 4
 still touch at its end."""
 
 
+def blow_ends(foot_kinds, release: str = "release", retouch: str = "retouch") -> np.ndarray:
+    """Which of the foot's events (their kinds, in time order) end a blow: its releases but
+    those a retouch undid at once (the next foot event: :func:`_foot_event`)."""
+    k = np.asarray(foot_kinds, dtype=object)
+    out = k == release
+    out[:-1] &= k[1:] != retouch
+    return out
+
+
 def _still_touching(events, has_block: bool) -> bool:
     """Whether, at the end of a blow's run, the block still touches the stem's top or the foot
     the rock (both start in contact; each contact event reopens one, each separation or release
@@ -2152,10 +2157,9 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
     else:
         raise RuntimeError(f"the elastic blow was still in contact after {p.duration:.3g} s")
     # the first blow's end: its first release that no retouch undid
-    foot_ev = [(k, t) for w, k, t, _ in events if w == "foot"]
-    releases = [t for i, (k, t) in enumerate(foot_ev) if k == "release"
-                and not (i + 1 < len(foot_ev) and foot_ev[i + 1][0] == "retouch")]
-    t_rel = releases[0] if releases else float(res.t_win[-1])
+    foot_t = np.array([t for w, _, t, _ in events if w == "foot"])
+    releases = foot_t[blow_ends([k for w, k, _, _ in events if w == "foot"])]
+    t_rel = float(releases[0]) if len(releases) else float(res.t_win[-1])
     # the first contact episode: its largest force is at its last turning point on the
     # crushing branch (an unload event), or, below the threshold, inside a piece (fine grid)
     unloads = [val for w, k, t, val in events if w == "foot" and k == "unload" and t <= t_rel]
@@ -2181,7 +2185,7 @@ def block_blow(rod: Rod, block_mass: float, block_velocity: float, k1: float, k2
         block_mass_kg=block_mass, block_velocity_m_s=v, stem_mass_kg=rod.mass,
         impedance_n_s_m=rod.impedance, transit_time_s=tau, duration_s=float(res.t_win[-1]),
         peak_force_n=float(peak),
-        contact_time_s=(float(t_rel - (tau if has_block else 0.0)) if releases
+        contact_time_s=(float(t_rel - (tau if has_block else 0.0)) if len(releases)
                         else float("nan")),
         energy_in_j=e_in, energy_absorbed_j=absorbed,
         energy_absorbed_run_j=float(led["dissipation"][-1]), permanent_penetration_m=d_r,
