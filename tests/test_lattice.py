@@ -51,9 +51,8 @@ def test_the_vibration_energy_is_the_rods_less_its_rigid_motion_and_mean_strain(
     itself: the force ``N = f + g`` and velocity ``v = (f - g) / Z`` at each point, the
     down wave there sent ``x / c`` ago by the top and the up wave ``(L - x) / c`` ago by the
     foot, integrated exactly between the waves' breakpoints: ``int N^2 / 2EA + rho A v^2 / 2``
-    less the rigid-body
-    motion's ``P^2 / 2M`` and the mean strain's.  Random records (up to three segments a
-    step); and a rod moving rigidly under a uniform preload has none."""
+    less the rigid-body motion's ``P^2 / 2M`` and the mean strain's.  Random records (up to
+    three segments a step); and a rod moving rigidly under a uniform preload has none."""
     n, dt = 16, TAU / 16
     rng = np.random.default_rng(7)
 

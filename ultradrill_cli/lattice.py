@@ -956,16 +956,6 @@ def _row_integral(row, dt):
     return total
 
 
-@njit
-def _row_spread(row):
-    """The spread (max - min) of a step's wave over its segments' ends."""
-    lo, hi = math.inf, -math.inf
-    for j in range(int(row[W_N])):
-        for c in (2 + 3 * j, 3 + 3 * j):
-            lo, hi = min(lo, row[c]), max(hi, row[c])
-    return hi - lo
-
-
 @njit(nrt=False)
 def _bow_range(row, sign, dt):
     """How far below and above its chord (``(lo, hi)``, ``lo <= 0 <= hi``) the integral over
