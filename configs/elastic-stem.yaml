@@ -10,6 +10,7 @@ name: elastic-stem
 description: the prototype, its stem an elastic rod (the lattice), constants fitted on it
 stem:
   model: elastic
+  damping: material   # the steel's q_m = 2000 (materials.yaml, its source there): docs/model.md 5.7.5
 simulation:
   impact:
     stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
@@ -18,28 +19,29 @@ simulation:
     warmup: 1 s
     fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-16, session 10: the lattice at 32 cells, conservative records, the foot's
-# retouch, dips inside a step caught, the jump's exact margins; about 3 min on 2 cores)
+# (2026-12-16, session 11: the lattice at 32 cells, conservative records, the foot's
+# retouch, dips inside a step caught, the jump's exact margins, the stem's material damping;
+# about 2.5 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 145488.6566516722
+  crushing_factor: 107863.78859677636
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 184525.61852229998
+      crushing_factor: 130986.82353987834
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 174544.8474737053
+      crushing_factor: 123868.99263084754
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 74287.63904503663
+      crushing_factor: 45948.585168343765
     marble:
       threshold_factor: 1.0
-      crushing_factor: 113370.18663335894
+      crushing_factor: 82631.01393385603
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 149792.08487896668
+      crushing_factor: 110330.8683990446
     granite:
       threshold_factor: 1.0
-      crushing_factor: 118059.60248410422
-  data_key: 496495b3ff9e07e3
+      crushing_factor: 88517.11289416743
+  data_key: b0f76cbd68c16c81

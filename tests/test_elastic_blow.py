@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import h5py
 import numpy as np
@@ -103,6 +104,8 @@ def test_contact_wires_the_configs_stem_and_block():
     rod = contact.stem_rod(cfg)
     assert rod.mass == pytest.approx(cfg.stem.mass_kg, rel=1e-12)
     assert rod.youngs_modulus == cfg.stem.material.youngs_modulus
+    assert rod.loss_factor == pytest.approx(1.0 / cfg.stem.material.q_m, rel=1e-12)
+    rod = replace(rod, loss_factor=0.0)        # one blow: the exact solver, lossless
     s = contact.analyze(cfg).summary()
     k1, k2, f_c = blow_law(cfg)
     direct = R.block_blow(rod, cfg.free_mass.mass, 2.0, k1, k2, f_c)

@@ -34,7 +34,8 @@ def test_until_the_block_lands_the_chain_is_the_rigid_solvers(body_free):
     under its weight, the elastic one starts at its equilibrium), at the landing speed."""
     sets = [f"simulation.impact.body_free={body_free}", "simulation.impact.duration=2.4 ms"]
     rig = drilling.solve_impact(load_config(None, sets)[0])
-    el = drilling.solve_impact(load_config(None, [*sets, "stem.model=elastic"])[0])
+    el = drilling.solve_impact(load_config(None, [*sets, "stem.model=elastic",
+                                                  "stem.damping=none"])[0])
     assert list(rig.kind[:2]) == ["horn", "stem"]
     assert list(el.kind[:2]) == ["horn", "stem"]
     assert el.t[0] == pytest.approx(rig.t[0], rel=1e-14)
@@ -54,7 +55,7 @@ def test_the_ledger_closes_over_a_run_with_blows_and_radiation(body_free):
     radiation and the blows are there."""
     res = drilling.solve_impact(load_config(None, [
         f"simulation.impact.body_free={body_free}", "simulation.impact.duration=10 ms",
-        "stem.model=elastic"])[0])
+        "stem.model=elastic", "stem.damping=none"])[0])
     s = res.summary()
     assert s["status"] == 0 and s["stem_model"] == "elastic"
     assert s["horn_impacts"] >= 5 and s["blows"] >= 5 and s["stem_impacts"] >= 5
@@ -92,23 +93,41 @@ def test_stem_impacts_count_landings_after_a_flight_of_a_round_trip():
      "simulation.impact.mode"),
     (["simulation.impact.body_free=false", "simulation.impact.mass_ratio=5"],
      "simulation.impact.mass_ratio"),
+    (["simulation.impact.stem_solver=exact", "stem.damping=material"], "stem.damping"),
 ])
 def test_what_the_elastic_chain_does_not_model_is_refused(sets, field, tmp_path):
     out = tmp_path / "r.h5"
     r = runner.invoke(app, ["impact", "--out", str(out), "--set", "stem.model=elastic",
+                            "--set", "stem.damping=none",
                             *[a for s in sets for a in ("--set", s)]])
     assert r.exit_code == 2, r.output
     assert field in r.output and "Traceback" not in r.output
     assert not out.exists()
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
-        elastic_impact.check_supported(load_config(None, ["stem.model=elastic", *sets])[0])
+        elastic_impact.check_supported(load_config(None, ["stem.model=elastic",
+                                                          "stem.damping=none", *sets])[0])
+
+
+def test_a_damped_stem_runs_on_the_lattice_by_default():
+    """``stem.damping: material`` (the default) with the steel's q_m: ``udrill impact`` takes
+    the lattice (the exact solver is lossless), and the damping's energy is in the ledger."""
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=20 ms"])[0]
+    assert elastic_impact.damped(cfg) and elastic_impact.solver_of(cfg) == "lattice"
+    res = drilling.solve_impact(cfg)
+    assert res.status == 0
+    led = res.rod.ledger
+    assert led["rod_damping"][-1] > 0.0
+    tot = led["total_energy"]
+    assert abs(tot[-1] - tot[0]) < 1e-12 * led["horn_work"][-1]
+    none = load_config(None, ["stem.model=elastic", "stem.damping=none"])[0]
+    assert not elastic_impact.damped(none) and elastic_impact.solver_of(none) == "exact"
 
 
 def test_the_stem_carrying_the_block_to_the_horn_stops_the_run():
     """The stem's top 10 um below the horn's rest position, the block on it: the horn's face
     (22 um) comes down onto the block on the stem, the pinch, which the elastic chain does not
     model: the run stops there with the pinch's status."""
-    res = solve("stem.model=elastic", "simulation.impact.duration=1 ms",
+    res = solve("stem.model=elastic", "stem.damping=none", "simulation.impact.duration=1 ms",
                 "simulation.impact.initial.x0=-10 um", "simulation.impact.initial.ydot0=0")
     assert res.status == 3 and "pinched" in res.message
     assert res.kind[-1] == "pinch"
@@ -121,7 +140,8 @@ def test_the_stem_carrying_the_block_to_the_horn_stops_the_run():
 def test_the_result_file_has_the_forces_with_units(tmp_path):
     out = tmp_path / "el.h5"
     r = runner.invoke(app, ["impact", "--out", str(out), "--duration", "3 ms", "--set",
-                            "stem.model=elastic", "--set", "simulation.impact.body_free=false"])
+                            "stem.model=elastic", "--set", "stem.damping=none", "--set",
+                            "simulation.impact.body_free=false"])
     assert r.exit_code == 0, r.output
     with h5py.File(out) as f:
         g = f["impact"]
@@ -145,6 +165,7 @@ def test_jumping_the_free_flights_changes_nothing_but_the_cost(body_free):
     from ultradrill_cli import rod
 
     cfg = load_config(None, [f"simulation.impact.body_free={body_free}", "stem.model=elastic",
+                             "stem.damping=none",
                              "simulation.impact.duration=6 ms"])[0]
     p, *_ = elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))
     p = dataclasses.replace(p, sample_dt=0.0)
@@ -172,7 +193,8 @@ def test_an_interrupted_elastic_run_exits_130_and_leaves_no_file(sig, tmp_path):
 
     out = tmp_path / "r.h5"
     cmd = [sys.executable, "-m", "ultradrill_cli", "impact", "--out", str(out), "--set",
-           "stem.model=elastic", "--duration", "200 ms"]       # about 15 s with the free body
+           "stem.model=elastic", "--set", "stem.damping=none",
+           "--duration", "200 ms"]       # about 15 s with the free body
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6.0)
@@ -193,7 +215,7 @@ def test_the_ledger_closes_with_the_block_riding_the_horn(body_free):
     by piece while riding keeps the ledger closed to 1e-11 of it."""
     res = drilling.solve_impact(load_config(None, [
         f"simulation.impact.body_free={body_free}", "simulation.impact.duration=6 ms",
-        "simulation.impact.zeno_time=10 ms", "stem.model=elastic"])[0])
+        "simulation.impact.zeno_time=10 ms", "stem.model=elastic", "stem.damping=none"])[0])
     assert "horn_release" in set(res.kind)
     led = res.rod.ledger
     e = led["total_energy"]

@@ -46,15 +46,11 @@ def figures(res):
             "peak_n": rel[R.V_PEAK], "advance_m": rel[R.V_SURFACE]}
 
 
-def test_the_vibration_energy_is_the_rods_less_its_rigid_motion_and_mean_strain():
-    """``rod_vibration_energy`` (the waves' variance over the rod) against the rod's state
-    itself: the force ``N = f + g`` and velocity ``v = (f - g) / Z`` at each point, the
-    down wave there sent ``x / c`` ago by the top and the up wave ``(L - x) / c`` ago by the
-    foot, integrated exactly between the waves' breakpoints: ``int N^2 / 2EA + rho A v^2 / 2``
-    less the rigid-body motion's ``P^2 / 2M`` and the mean strain's.  Random records (up to
-    three segments a step); and a rod moving rigidly under a uniform preload has none."""
-    n, dt = 16, TAU / 16
-    rng = np.random.default_rng(7)
+def _rod_state(down, up, k, n, dt):
+    """The rod's state itself at step ``k`` from its records: the down wave at ``x`` sent
+    ``x / c`` ago by the top, the up wave ``(L - x) / c`` ago by the foot, at the points and
+    weights of two-point Gauss-Legendre between the waves' breakpoints (exact for the
+    products of lines): ``(x, weight, f, g)``, ``x`` and the weights as times along the rod."""
 
     def value(row, t):
         t = min(max(t, 0.0), dt)        # a point within rounding of a step's edge
@@ -63,62 +59,184 @@ def test_the_vibration_energy_is_the_rods_less_its_rigid_motion_and_mean_strain(
         s1 = row[1 + 3 * (j + 1)] if j + 1 < row[L.W_N] else dt
         return row[2 + 3 * j] + (row[3 + 3 * j] - row[2 + 3 * j]) * (t - s0) / (s1 - s0)
 
-    for case in range(6):
-        down, up = np.zeros((n + 1, L.W_SIZE)), np.zeros((n + 1, L.W_SIZE))
-        for w in (down, up):
-            for i in range(n + 1):
-                ns = rng.integers(1, 4)
-                cuts = np.sort(rng.uniform(0, dt, ns - 1))
-                w[i, L.W_N] = ns
-                for j in range(ns):
-                    w[i, 1 + 3 * j] = 0.0 if j == 0 else cuts[j - 1]
-                    w[i, 2 + 3 * j], w[i, 3 + 3 * j] = rng.normal(50.0, 300.0, 2)
+    tau = n * dt
+    cuts = {0.0, tau}
+    for w, down_wave in ((down, True), (up, False)):
+        for i in range(k - n - 1, k + 1):
+            row = w[i % (n + 1)]
+            for jj in range(int(row[L.W_N])):
+                sent = i * dt + row[1 + 3 * jj]
+                for t0 in (sent, i * dt + dt):
+                    x = k * dt - t0 if down_wave else tau - (k * dt - t0)
+                    if 0.0 < x < tau:
+                        cuts.add(x)
+    cuts = np.array(sorted(cuts))
+    a, b = cuts[:-1], cuts[1:]
+    half, mid = 0.5 * (b - a), 0.5 * (a + b)
+    xi = np.concatenate([mid - half / math.sqrt(3), mid + half / math.sqrt(3)])
+    wts = np.concatenate([half, half])
+    f, g = np.empty(len(xi)), np.empty(len(xi))
+    for q, x in enumerate(xi):
+        sent = k * dt - x                          # the down wave there, sent then
+        i = int(math.floor(sent / dt))
+        f[q] = value(down[i % (n + 1)], sent - i * dt)
+        sent = k * dt - (tau - x)                  # the up wave there
+        i = int(math.floor(sent / dt))
+        g[q] = value(up[i % (n + 1)], sent - i * dt)
+    return xi, wts, f, g
+
+
+def _random_records(rng, n, dt):
+    down, up = np.zeros((n + 1, L.W_SIZE)), np.zeros((n + 1, L.W_SIZE))
+    for w in (down, up):
+        for i in range(n + 1):
+            ns = rng.integers(1, 4)
+            cuts = np.sort(rng.uniform(0, dt, ns - 1))
+            w[i, L.W_N] = ns
+            for j in range(ns):
+                w[i, 1 + 3 * j] = 0.0 if j == 0 else cuts[j - 1]
+                w[i, 2 + 3 * j], w[i, 3 + 3 * j] = rng.normal(50.0, 300.0, 2)
+    return down, up
+
+
+def _brute_vibration(down, up, k, n, dt, n_top, n_foot):
+    """``(total, momentum, vibration)`` of the rod's state (:func:`_rod_state`): its energy
+    ``int N^2 / 2EA + rho A v^2 / 2``, ``int rho A v`` and the energy of its deviation from
+    the rigid motion ``v = P / M`` with the force linear between ``n_top`` and ``n_foot``."""
+    xi, wts, f, g = _rod_state(down, up, k, n, dt)
+    nn, v = f + g, (f - g) / Z
+    c = STEEL.wave_speed
+    ea, rho_a, length = Z * c, Z / c, STEEL.length
+    dx = wts * c                                   # time along the rod to length
+    x = xi * c
+    total = np.sum((nn ** 2 / (2 * ea) + 0.5 * rho_a * v ** 2) * dx)
+    mom = np.sum(rho_a * v * dx)
+    n_qs = n_top + (n_foot - n_top) * x / length
+    vib = np.sum(((nn - n_qs) ** 2 / (2 * ea) + 0.5 * rho_a * (v - mom / (rho_a * length)) ** 2)
+                 * dx)
+    return total, mom, vib
+
+
+def test_the_vibration_energy_is_the_rods_less_its_quasi_static_state():
+    """``rod_vibration_energy`` (the waves less the quasi-static state's, :func:`L._reference`)
+    against the rod's state itself, integrated exactly between the waves' breakpoints
+    (:func:`_rod_state`): ``int (N - N_qs)^2 / 2EA + rho A (v - P / M)^2 / 2``, ``N_qs``
+    linear between the ends' forces.  Random records (up to three segments a step), random end
+    forces; a rod moving rigidly under a uniform preload has none, nor one decelerated rigidly
+    by unequal end forces (its force linear along it)."""
+    n, dt = 16, TAU / 16
+    rng = np.random.default_rng(7)
+    for case in range(7):
+        down, up = _random_records(rng, n, dt)
+        n_top, n_foot = rng.normal(0.0, 400.0, 2)
+        k = int(rng.integers(n, 5 * n))
         if case == 0:       # rigid motion at 2 m/s down under 40 N: no vibration
+            n_top = n_foot = 40.0
             down[:, 1:] = up[:, 1:] = 0.0
             down[:, L.W_N] = up[:, L.W_N] = 1.0
             down[:, 2:4], up[:, 2:4] = 0.5 * (40.0 + Z * 2.0), 0.5 * (40.0 - Z * 2.0)
-        k = int(rng.integers(n, 5 * n))
+        if case == 1:       # the quasi-static state of 300 N on the top, 100 N at the foot
+            n_top, n_foot = 300.0, 100.0
+            for w, is_down in ((down, True), (up, False)):
+                for jj in range(n):
+                    i = (k - n + jj) % (n + 1)
+                    w[i, :] = 0.0
+                    w[i, L.W_N] = 1.0
+                    age = (n - jj) * dt
+                    w[i, 2] = L._reference(is_down, age, n_top, n_foot, Z * 1.5, TAU)
+                    w[i, 3] = L._reference(is_down, age - dt, n_top, n_foot, Z * 1.5, TAU)
         i_f, i_g = L.sent_integrals(down, up, k, n, dt)
-        vib = L.vibration_energy(down, up, k, n, Z, dt)
-        # the rod's state: between the breakpoints of both waves (where each is a line) by
-        # two-point Gauss-Legendre, exact for the squares of lines
-        cuts = {0.0, TAU}
-        for w, down_wave in ((down, True), (up, False)):
-            for i in range(k - n - 1, k + 1):
-                row = w[i % (n + 1)]
-                for jj in range(int(row[L.W_N])):
-                    sent = i * dt + row[1 + 3 * jj]
-                    for t0 in (sent, i * dt + dt):
-                        x = k * dt - t0 if down_wave else TAU - (k * dt - t0)
-                        if 0.0 < x < TAU:
-                            cuts.add(x)
-        cuts = np.array(sorted(cuts))
-        a, b = cuts[:-1], cuts[1:]
-        half, mid = 0.5 * (b - a), 0.5 * (a + b)
-        xi = np.concatenate([mid - half / math.sqrt(3), mid + half / math.sqrt(3)])
-        wts = np.concatenate([half, half])
-        f = np.empty(len(xi))
-        g = np.empty(len(xi))
-        for q, x in enumerate(xi):
-            sent = k * dt - x                          # the down wave there, sent then
-            i = int(math.floor(sent / dt))
-            f[q] = value(down[i % (n + 1)], sent - i * dt)
-            sent = k * dt - (TAU - x)                  # the up wave there
-            i = int(math.floor(sent / dt))
-            g[q] = value(up[i % (n + 1)], sent - i * dt)
-        nn, v = f + g, (f - g) / Z
-        c = STEEL.wave_speed
-        ea, rho_a, length = Z * c, Z / c, STEEL.length
-        dx = wts * c                                   # time along the rod to length
-        total = np.sum((nn ** 2 / (2 * ea) + 0.5 * rho_a * v ** 2) * dx)
-        mom = np.sum(rho_a * v * dx)
-        mean_n = np.sum(nn * dx) / length
-        brute = total - mom ** 2 / (2 * rho_a * length) - mean_n ** 2 * length / (2 * ea)
-        scale = total
+        vib = L.vibration_energy(down, up, k, n, Z, dt, n_top, n_foot)
+        total, mom, brute = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
         assert mom == pytest.approx(i_f - i_g, rel=1e-12, abs=1e-12 * Z * TAU)
-        assert vib == pytest.approx(brute, abs=1e-12 * scale), case
-        if case == 0:
-            assert abs(vib) < 1e-12 * scale and total > 0
+        assert vib == pytest.approx(brute, abs=1e-12 * total), case
+        if case <= 1:
+            assert abs(vib) < 1e-12 * total and total > 0
+        if case == 1:
+            assert mom == pytest.approx(STEEL.mass * 1.5, rel=1e-12)
+
+
+def test_the_damping_scales_the_vibration_and_keeps_the_rest():
+    """One transit's material damping (:func:`L._damp`) on random records: the vibration
+    (about the quasi-static state) scaled by ``decay^2``, the momentum kept, the energy it
+    reports taken the rod's own loss; the quasi-static state is left as it is."""
+    n, dt = 16, TAU / 16
+    rng = np.random.default_rng(11)
+    for case in range(5):
+        down, up = _random_records(rng, n, dt)
+        n_top, n_foot = rng.normal(0.0, 400.0, 2)
+        k = int(rng.integers(n, 5 * n))
+        decay = 0.9 if case < 4 else 1.0
+        total0, mom0, vib0 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
+        took = L._damp(down, up, k, n, Z, dt, n_top, n_foot, decay)
+        total1, mom1, vib1 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
+        assert mom1 == pytest.approx(mom0, abs=1e-12 * Z * TAU * 300)
+        assert vib1 == pytest.approx(decay ** 2 * vib0, abs=1e-12 * total0), case
+        assert took == pytest.approx(total0 - total1, abs=1e-12 * total0), case
+        if case == 4:
+            assert took == 0.0
+
+
+@pytest.mark.parametrize("force", [0.0, 6.0])
+def test_a_free_rod_rings_down_at_the_materials_rate(force):
+    """The stem thrown off the rock, its top free (the block far above, no gravity), pushed
+    by ``force`` on its top: after the release it rings freely, and with the material damping
+    every mode decays as ``exp(-sigma t)``, ``sigma = eta pi c / 2L``: the vibration (about the
+    accelerating rigid motion, :func:`L.vibration_energy`) falls as ``exp(-2 sigma t)`` at
+    every transit (the damping is taken once a transit), over 600 transits to 40 % of itself;
+    the momentum grows as ``force t`` exactly (the damping takes none); the ledger closes with
+    what the damping took; the flights' jump (damped in closed form) is the stepped run; the
+    uncompiled kernel is the compiled one."""
+    from dataclasses import replace
+
+    rod = replace(STEEL, loss_factor=5e-4)
+    sigma = rod.damping_rate
+    assert sigma == pytest.approx(0.5 * 5e-4 * math.pi * rod.wave_speed / rod.length)
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=force, gravity=0.0, gap=1.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=0.0)
+    p = R.RodParams(rod, top, foot, rod_velocity=3.0, preload=0.0, duration=600 * TAU,
+                    sample_until=0.0)
+    marks = [j * TAU for j in range(4, 600, 37)]
+    runs = {}
+    for jump, kernel in ((True, "auto"), (False, "auto"), (True, "python")):
+        res = L.solve(replace(p, jump=jump, kernel=kernel), cells=32, quiet=0.0, marks=marks)
+        assert res.status == 0 and list(res.event_kind) == ["release"]
+        led = res.ledger
+        j = np.round(res.t_win / TAU).astype(int)
+        after = j >= 4                  # the release at 2.3 transits
+        vib, t = led["rod_vibration_energy"][after], res.t_win[after]
+        assert vib[0] > 1e-3
+        np.testing.assert_allclose(vib, vib[0] * np.exp(-2 * sigma * (t - t[0])), rtol=1e-12)
+        assert vib[-1] < 0.45 * vib[0]
+        mom = led["rod_momentum"][after]
+        np.testing.assert_allclose(mom, mom[0] + force * (t - t[0]), rtol=0, atol=1e-15)
+        tot = led["total_energy"]
+        assert led["rod_damping"][-1] > 0.5 * vib[0]
+        assert float(np.max(np.abs(tot - tot[0]))) < 1e-12 * vib[0]
+        runs[jump, kernel] = res
+    assert runs[True, "auto"].counters["jumped_steps"] > 0.9 * 600 * 32
+    for other in (runs[False, "auto"], runs[True, "python"]):
+        for key in ("rod_energy", "mass_energy", "rod_damping", "rod_momentum"):
+            np.testing.assert_allclose(other.ledger[key], runs[True, "auto"].ledger[key],
+                                       rtol=0, atol=1e-12 * vib[0])
+
+
+def test_a_static_rod_does_not_creep_under_damping():
+    """The stem at rest on the rock under its load, the block resting on it: the material
+    damping leaves the static state as it is (its deviation from the quasi-static state is
+    none), and the top does not creep over a second (no quiet jump)."""
+    from dataclasses import replace
+
+    rod = replace(STEEL, loss_factor=5e-3)
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=0.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
+    res = L.solve(R.RodParams(rod, top, foot, preload=F0, duration=0.05), cells=16, quiet=0.0)
+    assert res.status == 0 and res.counters["damping_lumps"] > 1000
+    led = res.ledger
+    assert abs(led["rod_damping"][-1]) < 1e-15
+    assert abs(led["rod_momentum"][-1]) < 1e-15
+    me = led["mass_energy"]         # the top force's potential -F0 w: the top stays put
+    assert abs(me[-1] - me[0]) < 1e-15
 
 
 def test_saint_venant_until_the_first_reflection():

@@ -348,6 +348,10 @@ class Stem(Part):
     model: Literal["rigid", "elastic"] = Field(
         "rigid", description="udrill impact: rigid (a rigid body, eq. 15 at the block's "
         "impacts) or elastic (a 1-D rod carrying stress waves, docs/model.md 5.7.3)")
+    damping: Literal["material", "none"] = Field(
+        "material", description="the elastic stem's material damping: material (its "
+        "vibration decays with the material's q_m, on the lattice; docs/model.md 5.7.5) or "
+        "none (lossless)")
 
     @property
     def mass_kg(self) -> float:

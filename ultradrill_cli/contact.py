@@ -1046,13 +1046,17 @@ def analyze(cfg) -> ContactRun:
 def stem_rod(cfg):
     """The config's stem as an elastic rod (:class:`ultradrill_cli.rod.Rod`): its length,
     diameter and Young's modulus, and the density that gives the stem's mass (the material's,
-    unless ``stem.mass`` is set), so that the rigid and the elastic stem weigh the same."""
+    unless ``stem.mass`` is set), so that the rigid and the elastic stem weigh the same, and
+    with ``stem.damping: material`` the material's loss factor ``1 / q_m`` (0 when the
+    material gives no ``q_m``)."""
     from .rod import Rod
 
     st = cfg.stem
     area = math.pi * st.diameter ** 2 / 4
+    q_m = st.material.q_m
+    eta = 1.0 / q_m if st.damping == "material" and q_m is not None else 0.0
     return Rod(length=st.length, area=area, density=st.mass_kg / (area * st.length),
-               youngs_modulus=st.material.youngs_modulus)
+               youngs_modulus=st.material.youngs_modulus, loss_factor=eta)
 
 
 def radiation_damping(radius: float, youngs_modulus: float, poisson_ratio: float,
@@ -1078,10 +1082,14 @@ def elastic_blow(cfg, law, block_velocity, stem_velocity):
     ``block_velocity`` on the resting stem in direct contact, its rebound made by the waves (no
     eq. 14, no alpha2); or, with ``block_velocity`` None, the stem arriving at ``stem_velocity``
     (m/s). With ``simulation.contact.foot_radiation`` the foot radiates into the rock through
-    :func:`radiation_damping`."""
+    :func:`radiation_damping`.  The exact rod solver is lossless: the stem's material damping
+    is left out over the one blow (``sigma t``, about 1e-3 of the stem's energy over the
+    30 us of a blow at the steel's q_m; docs/model.md 5.7.5)."""
+    from dataclasses import replace
+
     from .rod import block_blow
 
-    rod = stem_rod(cfg)
+    rod = replace(stem_rod(cfg), loss_factor=0.0)
     rock = cfg.rock
     damping = (radiation_damping(cfg.stem.diameter / 2, rock.youngs_modulus, rock.poisson_ratio,
                                  rock.density)

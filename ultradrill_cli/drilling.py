@@ -222,6 +222,7 @@ def _elastic_blows(cfg: DrillConfig, u0: float, f: float) -> Blows:
               "vibration_work_j": horn_work, "impact_losses_j": window("horn_loss"),
               "rock_dissipation_j": window("dissipation"), "radiated_j": window("radiated"),
               "quiet_removed_j": window("quiet_removed"),
+              "stem_damping_j": window("rod_damping") if "rod_damping" in led else 0.0,
               "balance_error": (abs(float(tot[-1] - tot[i_w])) / horn_work
                                 if horn_work > 0 else None)}
     return Blows(span, np.asarray(res.t[ends]) - t_w, horn_work / span if span > 0 else 0.0,
@@ -263,6 +264,7 @@ def elastic_figures(cfg: DrillConfig, run: RockRun) -> dict:
         "impact_loss_power_w": led["impact_losses_j"] / t if t > 0 else 0.0,
         "fracture_power_w": led["rock_dissipation_j"] / t if t > 0 else 0.0,
         "radiated_power_w": led["radiated_j"] / t if t > 0 else 0.0,
+        "stem_damping_power_w": led["stem_damping_j"] / t if t > 0 else 0.0,
         "transducer_efficiency": p_h / p_el if p_el > 0 else None,
         "overall_efficiency": led["rock_dissipation_j"] / t / p_el if p_el > 0 and t > 0
         else None,
@@ -650,6 +652,7 @@ def data_key(cfgs: list[DrillConfig]) -> str:
         # the digests of before them
         if parts[-1]["stem"].get("model") == "rigid":
             del parts[-1]["stem"]["model"]
+            parts[-1]["stem"].pop("damping", None)      # the elastic stem's
             # the elastic stem's solver settings do not touch the rigid chain
             for key in ("stem_solver", "stem_cells", "stem_quiet"):
                 imp.pop(key, None)

@@ -75,6 +75,10 @@ def check_supported(cfg, command: str = "impact") -> None:
         rows.append(("simulation.impact.contact_stiffness", repr(s.contact_stiffness),
                      "null with simulation.impact.stem_solver lattice (direct contact only; "
                      "the exact solver takes a contact stiffness)"))
+    if solver_of(cfg, command) == "exact" and damped(cfg):
+        rows.append(("stem.damping", repr(cfg.stem.damping),
+                     "none with simulation.impact.stem_solver exact (the exact rod solver is "
+                     "lossless; material damping is built on the lattice)"))
     if rows:
         raise ConfigError(rows, "not supported on the elastic stem")
 
@@ -83,7 +87,15 @@ def solver_of(cfg, command: str = "impact") -> str:
     """The elastic stem's solver: ``simulation.impact.stem_solver``, or when null the exact
     rod solver for ``udrill impact`` and the lattice for ``udrill drill``."""
     given = cfg.simulation.impact.stem_solver
-    return given if given is not None else ("lattice" if command == "drill" else "exact")
+    if given is not None:
+        return given
+    return "lattice" if command == "drill" or damped(cfg) else "exact"
+
+
+def damped(cfg) -> bool:
+    """Whether the config's elastic stem has material damping (``stem.damping: material``
+    and a material with ``q_m``): the lattice's (docs/model.md 5.7.5)."""
+    return cfg.stem.damping == "material" and cfg.stem.material.q_m is not None
 
 
 def rod_params(cfg, horn):
@@ -327,6 +339,10 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
         "horn_loss_power_w": float(led["horn_loss"][-1]) / span if span > 0 else None,
         "rock_dissipation_power_w": float(led["dissipation"][-1]) / span if span > 0 else None,
         "radiated_power_w": float(led["radiated"][-1]) / span if span > 0 else None,
+        "stem_damping_power_w": (float(led["rod_damping"][-1]) / span
+                                 if span > 0 and "rod_damping" in led else 0.0),
+        "stem_loss_factor": params.rod.loss_factor,
+        "stem_damping_rate_1_s": params.rod.damping_rate,
         "mean_rock_force_n": res.counters["foot_impulse"] / span if span > 0 else None,
         "top_force_n": force,
         "energy_balance_error": drift / scale,

@@ -154,8 +154,11 @@ energy exactly."""
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
- X_DIPS) = range(23)
-X_SIZE = 23
+ X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS) = range(27)
+X_SIZE = 27
+"""``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
+once a transit (at the steps ``k = 0 mod n``, :func:`_damp`; 1: lossless); ``X_DAMPED`` the
+energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -875,14 +878,76 @@ def sent_integrals(down, up, k, n, dt):
     return i_f, i_g
 
 
+@njit(nrt=False)
+def _reference(is_down, age, n_top, n_foot, zv, tau):
+    """The quasi-static state's wave (N) at a point of the rod: the down wave (``is_down``)
+    sent ``age`` ago by the top, or the up wave sent ``age`` ago by the foot, in the rod moving
+    rigidly at ``v = zv / Z`` with its force linear between the ends' ``n_top`` and
+    ``n_foot`` (a rigid rod's under those end forces, and the static rod's)."""
+    u = age / tau
+    if is_down:     # x / L = u from the top
+        return 0.5 * (n_top + (n_foot - n_top) * u + zv)
+    return 0.5 * (n_foot + (n_top - n_foot) * u - zv)
+
+
 @njit
-def vibration_energy(down, up, k, n, z, dt):
-    """The rod's vibration (J): the waves' energy (:func:`rod_energy`) less the rigid-body
-    motion's ``P^2 / 2M`` and the mean strain's ``N^2 L / 2EA`` (``M = Z tau``,
-    ``EA = Z c``), which is ``(tau / Z) (var f + var g)``, the sent waves' variances over
-    the last ``tau``."""
+def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
+    """The rod's vibration (J): the energy of its waves' deviation from the quasi-static state
+    (:func:`_reference`: the rigid-body motion ``v = P / M`` of the rod's momentum, the force
+    linear between the ends' forces ``n_top``, ``n_foot``), ``int (f'^2 + g'^2) / Z`` over
+    the rod: what the material damping acts on (:func:`_damp`).  In free flight (both ends
+    free) it is the energy of the free rod's modes."""
     i_f, i_g = sent_integrals(down, up, k, n, dt)
-    return rod_energy(down, up, k, n, z, dt) - (i_f * i_f + i_g * i_g) / (z * n * dt)
+    zv = (i_f - i_g) / (n * dt)             # Z P / M, M = Z tau
+    tau = n * dt
+    m = n + 1
+    e = 0.0
+    for jj in range(n):
+        i = (k - n + jj) % m
+        base = (n - jj) * dt                # the age of the row's start
+        for is_down in (True, False):
+            row = down[i] if is_down else up[i]
+            n_seg = int(row[W_N])
+            for j in range(n_seg):
+                s0 = row[1 + 3 * j]
+                s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
+                a = row[2 + 3 * j] - _reference(is_down, base - s0, n_top, n_foot, zv, tau)
+                b = row[3 + 3 * j] - _reference(is_down, base - s1, n_top, n_foot, zv, tau)
+                e += _line_square(a, b, s1 - s0)
+    return e / z
+
+
+@njit
+def _damp(down, up, k, n, z, dt, n_top, n_foot, decay):
+    """The material damping over a transit, taken at once: every wave in the rod less the
+    quasi-static state's (:func:`_reference`) scaled by ``decay = exp(-sigma tau)``.  It keeps
+    the rod's momentum (the deviation carries none) and the quasi-static state (a rod at rest
+    under a static load does not creep, a rigid motion is not slowed); in free flight it is
+    the exact decay of every mode, ``exp(-sigma t)``.  Returns the energy it took (J)."""
+    i_f, i_g = sent_integrals(down, up, k, n, dt)
+    zv = (i_f - i_g) / (n * dt)
+    tau = n * dt
+    m = n + 1
+    before = 0.0
+    after = 0.0
+    for jj in range(n):
+        i = (k - n + jj) % m
+        base = (n - jj) * dt
+        for is_down in (True, False):
+            row = down[i] if is_down else up[i]
+            n_seg = int(row[W_N])
+            for j in range(n_seg):
+                s0 = row[1 + 3 * j]
+                s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
+                ra = _reference(is_down, base - s0, n_top, n_foot, zv, tau)
+                rb = _reference(is_down, base - s1, n_top, n_foot, zv, tau)
+                a, b = row[2 + 3 * j], row[3 + 3 * j]
+                before += _line_square(a, b, s1 - s0)
+                a = ra + decay * (a - ra)
+                b = rb + decay * (b - rb)
+                row[2 + 3 * j], row[3 + 3 * j] = a, b
+                after += _line_square(a, b, s1 - s0)
+    return (before - after) / z
 
 
 @njit
@@ -1005,8 +1070,6 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     the first step in which an event could happen.  Returns the steps jumped (0: none)."""
     m = n + 1
     f0 = ep_top[E_F0]
-    c = 2.0 * f0 / z
-    big_t = 2.0 * n * dt
     # within a step a position leaves the straight line between its step ends by at most
     # dt times the spread of its velocity over the step (a front inside a step can reverse
     # it), and the block's parabola its chord by g dt^2 / 8: a gap clear by that margin at
@@ -1053,30 +1116,49 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
         step_t[i] = (f0 * dt - 2.0 * ia) / z
         step_f[i] = 2.0 * idd / z
-    d_top, d_foot = step_t.sum(), step_f.sum()
-    # the periodic parts: the positions at the step ends less the trend
-    #   trend(x) = (D / T - c / 2) x + c / (2 T) x^2, the same for both ends
-    res_t, res_f = np.empty(2 * n), np.empty(2 * n)
-    p_top, p_foot = 0.0, 0.0
+    # the rigid part: the rod's momentum P (the first n rows are the rod now) and ``f0``
+    # accelerating it, v(x) = vbar + f0 x / M; each end's displacement over a step is the
+    # rigid motion's plus a part of period T (the rod's modes about the quasi-static state,
+    # which the material damping scales by ``decay`` at each transit's start,
+    # :func:`_damp`: by w_i = decay^L(i) over step i, L(i) the transits begun since k)
+    mass = z * n * dt
+    p_rod = 0.0
+    for i in range(n):
+        p_rod += _row_integral(down[(k - n + i) % m], dt) - _row_integral(up[(k - n + i) % m], dt)
+    vbar = p_rod / mass
+    quad = f0 / (2.0 * mass)
+    decay = cx[X_DECAY]
+    cum_t, cum_f = np.zeros(2 * n + 1), np.zeros(2 * n + 1)     # damped, one round trip
+    lo_t, hi_f, per_t, per_f = 0.0, 0.0, 0.0, 0.0                  # undamped partial sums
+    wt = 1.0
     for i in range(2 * n):
-        p_top += step_t[i]
-        p_foot += step_f[i]
-        j = i + 1.0
-        bend = c * dt * (0.5 * j - j * j / (4.0 * n))
-        res_t[i] = p_top - d_top * j / (2.0 * n) + bend
-        res_f[i] = p_foot - d_foot * j / (2.0 * n) + bend
-    lin_t, lin_f, quad = d_top / big_t - 0.5 * c, d_foot / big_t - 0.5 * c, c / (2.0 * big_t)
+        if i > 0 and (k + i) % n == 0:
+            wt *= decay
+        rigid = vbar * dt + 2.0 * quad * dt * dt * (i + 0.5)
+        dv_t, dv_f = step_t[i] - rigid, step_f[i] - rigid
+        per_t += dv_t
+        per_f += dv_f
+        lo_t, hi_f = min(lo_t, per_t), max(hi_f, per_f)
+        cum_t[i + 1] = cum_t[i] + wt * dv_t
+        cum_f[i + 1] = cum_f[i] + wt * dv_f
+    # the damped periodic part is a mean of the undamped partial sums with decreasing weights
+    # (Abel's summation): within their range, widened by their drift over the trips (the
+    # modes' net displacement over a round trip, 0 but for rounding)
+    max_trips = (k_end - k) // (2 * n)
+    lo_t -= abs(per_t) * (max_trips + 1)
+    hi_f += abs(per_f) * (max_trips + 1)
+    dd = decay * decay                      # a round trip: two transits
+    lin_t = lin_f = vbar
     horn = not math.isinf(ep_top[E_HORN])
     amp, w = ep_top[E_HAMP], ep_top[E_HW]
     bm, ba = ep_top[E_BODY_M], ep_top[E_BODY_A]
     # the block's speed against the face, bounded: its within-step margin
     margin_h = (abs(v0) + abs(st_top[S_BODY_V]) + amp * w) * dt
     t = k * dt
-    max_trips = (k_end - k) // (2 * n)
     jumps = 0
     fail = -1       # the first step (counted from k, 1-based) whose end is not clear
-    lo_t, hi_f = res_t.min(), res_f.max()
     ab = ep_top[E_BODY_A] if bm > 0.0 else 0.0
+    pw, geo = 1.0, 0.0          # dd^jumps, sum of dd^q for q < jumps
     while jumps < max_trips:
         # first the whole round trip at once: each gap's lower bound (the periodic parts at
         # their extremes, the faces' band) is a quadratic in x, smallest at an end or vertex
@@ -1089,6 +1171,8 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
                              x0 - ep_top[E_HORN] - st_top[S_BODY_X] - amp, xa, xb) \
                 - margin_h - (abs(g) + abs(ab)) * xb * dt
         if land > tol and rock > tol and face > tol:
+            geo += pw
+            pw *= dd
             jumps += 1
             continue
         for i in range(2 * n):
@@ -1098,10 +1182,11 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             nxt = (i + 1) % (2 * n)         # the rows repeat each round trip (but for f0)
             mt = max(sp_t[i], sp_t[nxt])
             mf = max(sp_f[i], sp_f[nxt])
-            if st_top[S_W] + trend + res_t[i] - mt - bx <= tol:
+            if st_top[S_W] + trend + geo * cum_t[2 * n] + pw * cum_t[i + 1] - mt - bx <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
-            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + res_f[i] + mf) <= tol:
+            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + geo * cum_f[2 * n]
+                        + pw * cum_f[i + 1] + mf) <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
             if horn:
@@ -1116,30 +1201,59 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
                         break
         if fail > 0:
             break
+        geo += pw
+        pw *= dd
         jumps += 1
     # the steps jumped: whole round trips, or up to the step in which an event could happen
     # (stepped next)
     shift = fail - 1 if fail > 0 else 2 * n * jumps
     if shift < 1:
         return 0
-    # the rows k + shift - n .. k + shift - 1 from the rows k - n .. k - 1 (:func:`_moved`)
+    e_before = rod_energy(down, up, k, n, z, dt) if decay < 1.0 else 0.0
+    # the transits begun in the jump (their damping taken): L(shift - 1)
+    lumps = (k + shift - 1) // n - k // n
+    big_w = decay ** lumps
+    # the rows k + shift - n .. k + shift - 1 from the rows k - n .. k - 1 (:func:`_moved`),
+    # their deviation from the quasi-static state's (sent at t: the top's (f0 + Z v(t)) / 2,
+    # the foot's -Z v(t) / 2) damped by big_w
     old_d, old_u = down.copy(), up.copy()
     for o in range(shift, shift + n):
         dst = (k - n + o) % m
         _moved(old_d, old_u, k, n, o, f0, True, down[dst])
         _moved(old_d, old_u, k, n, o, f0, False, up[dst])
-    # the ends' velocities at the last jumped step's end: what arrived then
+        if big_w < 1.0:
+            for w_row, is_down in ((down[dst], True), (up[dst], False)):
+                n_seg = int(w_row[W_N])
+                for j in range(n_seg):
+                    for c_i, s_loc in ((2 + 3 * j, w_row[1 + 3 * j]),
+                                       (3 + 3 * j, w_row[1 + 3 * (j + 1)] if j + 1 < n_seg
+                                        else dt)):
+                        vq = vbar + 2.0 * quad * ((o - n) * dt + s_loc)
+                        ref = 0.5 * (f0 + z * vq) if is_down else -0.5 * z * vq
+                        w_row[c_i] = ref + big_w * (w_row[c_i] - ref)
+    # the ends' velocities at the last jumped step's end: what arrived then (sent tau before,
+    # damped by w_(shift - 1) = big_w)
+    x = shift * dt
+    v_sent = vbar + 2.0 * quad * (x - n * dt)
     last = np.empty(W_SIZE)
     _moved(old_d, old_u, k, n, shift - 1, f0, False, last)
     a_end = last[3 + 3 * (int(last[W_N]) - 1)]
+    a_end = -0.5 * z * v_sent + big_w * (a_end + 0.5 * z * v_sent)
     _moved(old_d, old_u, k, n, shift - 1, f0, True, last)
     d_end = last[3 + 3 * (int(last[W_N]) - 1)]
-    x = shift * dt
-    i = (shift - 1) % (2 * n)
-    st_top[S_W] += (lin_t + quad * x) * x + res_t[i]
-    st_foot[S_W] += (lin_f + quad * x) * x + res_f[i]
+    d_end = 0.5 * (f0 + z * v_sent) + big_w * (d_end - 0.5 * (f0 + z * v_sent))
+    q_trips, r_steps = divmod(shift - 1, 2 * n)
+    r_steps += 1
+    pw_q = dd ** q_trips
+    geo_q = (1.0 - pw_q) / (1.0 - dd) if dd < 1.0 else float(q_trips)
+    moved_t = (lin_t + quad * x) * x + geo_q * cum_t[2 * n] + pw_q * cum_t[r_steps]
+    st_top[S_W] += moved_t
+    st_foot[S_W] += (lin_f + quad * x) * x + geo_q * cum_f[2 * n] + pw_q * cum_f[r_steps]
     st_top[S_VEL] = (f0 - 2.0 * a_end) / z
     st_foot[S_VEL] = 2.0 * d_end / z
+    if decay < 1.0:
+        # what the damping took: the top force's work less what the rod gained
+        cx[X_DAMPED] += f0 * moved_t - (rod_energy(down, up, k + shift, n, z, dt) - e_before)
     t = k * dt
     if ep_top[E_BODY_M] > 0.0:
         b_end, v_end = _body(ep_top, st_top, x, t + x)
@@ -1185,7 +1299,14 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     done = 0
     check = 0
     check_jump = 0
+    decay = cx[X_DECAY]
     while k < k_end and done < budget:
+        if decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k:
+            # the material damping, once a transit (:func:`_damp`)
+            cx[X_DAMPED] += _damp(down, up, k, n, z, dt, ep_top[E_F0] + st_top[S_N],
+                                  st_foot[S_N], decay)
+            cx[X_LUMPED] = k
+            cx[X_LUMPS] += 1.0
         if (cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2
                 and st_top[S_PHASE] != PH_PINCHED):
             check = n
@@ -1330,6 +1451,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     cx[X_QUIET] = quiet * scale
     cx[X_PRELOAD] = p.preload
     cx[X_JUMP] = 1.0 if p.jump else 0.0
+    cx[X_DECAY] = math.exp(-rod.damping_rate * tau)
+    cx[X_LUMPED] = -1.0
     every = int(round(p.sample_dt / dt)) if p.sample_dt > 0 else 0
     cx[X_SAMPLE_EVERY] = max(every, 1) if p.sample_dt > 0 else 0
     cx[X_SAMPLE_UNTIL] = p.sample_until
@@ -1353,12 +1476,14 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     t_win, ledger = [], {k: [] for k in ("rod_energy", "rod_momentum", "rod_vibration_energy",
                                          "mass_energy", "foot_elastic_energy",
                                          "foot_work", "dissipation", "radiated", "horn_work",
-                                         "horn_loss", "quiet_removed", "total_energy")}
+                                         "horn_loss", "quiet_removed", "rod_damping",
+                                         "total_energy")}
 
     def record(k):
         rod_e = float(energy(down, up, k, cells, z, dt))
         i_f, i_g = integrals(down, up, k, cells, dt)
-        vib = float(vibration(down, up, k, cells, z, dt))
+        vib = float(vibration(down, up, k, cells, z, dt, top.force + top_st[R.S_N],
+                              foot_st[R.S_N]))
         mass_e = (0.5 * top.mass * top_st[R.S_MASS_V] ** 2 - top.mass * top.gravity
                   * top_st[R.S_MASS_X] + top_st[R.S_HORN_LOSS] - top_st[R.S_HORN_WORK]
                   - top.force * top_st[R.S_W]
@@ -1375,8 +1500,9 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                          ("horn_work", float(top_st[R.S_HORN_WORK])),
                          ("horn_loss", float(top_st[R.S_HORN_LOSS])),
                          ("quiet_removed", float(cx[X_QUIET_REMOVED])),
+                         ("rod_damping", float(cx[X_DAMPED])),
                          ("total_energy", rod_e + mass_e + elastic + diss + rad
-                          + float(cx[X_QUIET_REMOVED]))):
+                          + float(cx[X_QUIET_REMOVED]) + float(cx[X_DAMPED]))):
             ledger[key].append(val)
 
     record(0)
@@ -1414,6 +1540,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
                     steps_on_top=int(cx[X_ON_TOP]), steps_on_horn=int(cx[X_ON_HORN]),
                     jump_attempts=int(cx[X_ATTEMPTS]), dips=int(cx[X_DIPS]),
+                    damping_lumps=int(cx[X_LUMPS]),
                     split_overflows=int(cx[X_OVERFLOW]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(

@@ -1184,6 +1184,17 @@ class Rod:
     area: float
     density: float
     youngs_modulus: float
+    loss_factor: float = 0.0
+    """The material's loss factor ``eta = 1 / Q`` (0: lossless): the rod's vibration about its
+    quasi-static state decays at :attr:`damping_rate` (the lattice, docs/model.md 5.7.5)."""
+
+    @property
+    def damping_rate(self) -> float:
+        """``sigma = eta omega_1 / 2`` (1/s), ``omega_1 = pi c / L`` the free rod's fundamental:
+        every mode of the rod's vibration decays as ``exp(-sigma t)``, its energy as
+        ``exp(-2 sigma t)``, the fundamental with the quality factor ``1 / eta`` of the
+        material."""
+        return 0.5 * self.loss_factor * math.pi / self.transit_time
 
     @property
     def wave_speed(self) -> float:
@@ -1780,6 +1791,9 @@ def solve(p: RodParams, progress=None) -> RodResult:
         time, the pieces of both ends (:func:`evaluate`), dense samples when
         ``p.sample_dt > 0``."""
     rod, top, foot = p.rod, p.top, p.foot
+    if rod.loss_factor != 0.0:
+        raise ValueError("the exact rod solver is lossless (rod.loss_factor 0); material "
+                         "damping is built on the lattice (ultradrill_cli.lattice)")
     advance = _kernel(advance_end, p.kernel)
     integrals = _kernel(_integrals, p.kernel)
     z, tau = rod.impedance, rod.transit_time

@@ -332,6 +332,8 @@ def rock_tables(title: str, summary: dict, console) -> None:
         ("blows above it", "blows_above_threshold", 1),
         ("blows into the rock (to their peaks), W", "blow_power_w", 1),
         ("crushing and fracture, mW", "fracture_power_w", 1e3),
+        ("radiated into the rock, W", "radiated_power_w", 1),
+        ("stem's material damping, W", "stem_damping_power_w", 1),
         ("removed per blow, nm", "removed_per_blow_m", 1e9),
         ("specific energy, MJ/m^3", "specific_energy_j_m3", 1e-6),
         ("efficiency: transducer, %", "transducer_efficiency", 100),

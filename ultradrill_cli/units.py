@@ -246,7 +246,7 @@ FIGURE_UNITS: tuple[tuple[str, str, str], ...] = tuple(sorted([
     ("_hz", "Hz", "Hz"), ("_ohm", "ohm", "ohm"), ("_h", "H", "H"), ("_n_v", "N/V", "N V-1"),
     ("_pa", "Pa", "Pa"), ("_kg", "kg", "kg"),
     ("_w", "W", "W"), ("_v", "V", "V"), ("_f", "F", "F"), ("_j", "J", "J"), ("_n", "N", "N"),
-    ("_j_m3", "J/m^3", "J m-3"), ("_s", "s", "s"), ("_m", "m", "m"),
+    ("_j_m3", "J/m^3", "J m-3"), ("_1_s", "1/s", "s-1"), ("_s", "s", "s"), ("_m", "m", "m"),
 ], key=lambda row: -len(row[0])))
 
 #: figures whose names end like a unit but are pure numbers
@@ -262,7 +262,7 @@ DIMENSIONLESS_FIGURES = frozenset({
     "removal_efficiency", "overall_efficiency", "collisions", "pinches", "stress_margin",
     "rock_contacts", "top_contacts", "elastic_to_rigid_peak_force",
     "elastic_stem_rock_contacts", "elastic_stem_top_contacts",
-    "elastic_stem_energy_balance_error",
+    "elastic_stem_energy_balance_error", "stem_loss_factor",
 })
 
 
