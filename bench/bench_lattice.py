@@ -30,10 +30,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="calls per timing (best is kept)")
     args, _ = ap.parse_known_args(argv if argv is not None else [])
-    exact = ["stem.model=elastic"]
-    lattice = [*exact, "simulation.impact.stem_solver=lattice"]
+    # the exact solver is lossless: the solvers side by side undamped; the lattice damped too
+    exact = ["stem.model=elastic", "stem.damping=none", "simulation.impact.stem_solver=exact"]
+    lattice = ["stem.model=elastic", "stem.damping=none", "simulation.impact.stem_solver=lattice"]
+    damped = ["stem.model=elastic", "simulation.impact.stem_solver=lattice"]
     t0 = time.perf_counter()
-    _run(1.0), _run(1.0, *exact), _run(1.0, *lattice)
+    _run(1.0), _run(1.0, *exact), _run(1.0, *lattice), _run(1.0, *damped)
     print(f"warm-up (compile / cache load) {time.perf_counter() - t0:.2f} s")
     print("prototype on granite (default config): rigid stem, elastic stem exact and lattice")
     for ms in (20.0, 200.0, 2000.0):
@@ -51,13 +53,16 @@ def main(argv=None):
         print(line)
     # the issue's figure: a drill evaluation (2 s warm-up, 16 s counted) on granite
     rig_cfg = load_config(None, [])[0]
-    el_cfg = load_config(None, ["stem.model=elastic"])[0]
     rr, t_rr = best(lambda: drilling.run_rock(rig_cfg), args.repeat)
-    er, t_er = best(lambda: drilling.run_rock(el_cfg), max(1, args.repeat // 3))
-    rate = er.blows.rate_m_s * 6e4
-    print(f"  drill evaluation (18 s simulated, granite): rigid {t_rr:.3f} s, elastic (lattice, "
-          f"32 cells) {t_er:.3f} s: elastic / rigid {t_er / t_rr:.0f}x (issue 14's target 5x); "
-          f"rates {rr.blows.rate_m_s * 6e4:.3f} and {rate:.3f} mm/min")
+    for name, sets in (("elastic, damped", damped), ("elastic, undamped", lattice)):
+        el_cfg = load_config(None, sets)[0]
+        er, t_er = best(lambda el_cfg=el_cfg: drilling.run_rock(el_cfg), args.repeat)
+        c = er.blows.impact.rod.counters
+        print(f"  drill evaluation (18 s simulated, granite): rigid {t_rr:.3f} s, {name} "
+              f"(lattice, 32 cells) {t_er:.3f} s: elastic / rigid {t_er / t_rr:.0f}x (issue 14's "
+              f"target 5x); rates {rr.blows.rate_m_s * 6e4:.3f} and "
+              f"{er.blows.rate_m_s * 6e4:.3f} mm/min; {c['steps']} steps stepped, "
+              f"{c['jumped_steps']} jumped")
 
 
 if __name__ == "__main__":

@@ -24,24 +24,24 @@ simulation:
 # about 2.5 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 107863.78859677636
+  crushing_factor: 107481.71672858957
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 130986.82353987834
+      crushing_factor: 132903.59881620508
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 123868.99263084754
+      crushing_factor: 124490.4913238544
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 45948.585168343765
+      crushing_factor: 47277.00879219662
     marble:
       threshold_factor: 1.0
-      crushing_factor: 82631.01393385603
+      crushing_factor: 82799.35046441955
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 110330.8683990446
+      crushing_factor: 111695.71643059906
     granite:
       threshold_factor: 1.0
-      crushing_factor: 88517.11289416743
+      crushing_factor: 87418.34088941438
   data_key: b0f76cbd68c16c81

@@ -110,7 +110,8 @@ def test_what_the_elastic_chain_does_not_model_is_refused(sets, field, tmp_path)
 
 def test_a_damped_stem_runs_on_the_lattice_by_default():
     """``stem.damping: material`` (the default) with the steel's q_m: ``udrill impact`` takes
-    the lattice (the exact solver is lossless), and the damping's energy is in the ledger."""
+    the lattice (the exact solver is lossless), the damping's energy is in the ledger, and the
+    stem's unstrained length (its ends' positions and its strain) holds over 20 ms."""
     cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=20 ms"])[0]
     assert elastic_impact.damped(cfg) and elastic_impact.solver_of(cfg) == "lattice"
     res = drilling.solve_impact(cfg)
@@ -119,6 +120,9 @@ def test_a_damped_stem_runs_on_the_lattice_by_default():
     assert led["rod_damping"][-1] > 0.0
     tot = led["total_energy"]
     assert abs(tot[-1] - tot[0]) < 1e-12 * led["horn_work"][-1]
+    # the ends moved with the damped vibration: the rod's length is what its strain says
+    assert res.rod.counters["damping_lumps"] > 500
+    assert abs(led["rod_length"][-1] - led["rod_length"][0]) < 1e-15
     none = load_config(None, ["stem.model=elastic", "stem.damping=none"])[0]
     assert not elastic_impact.damped(none) and elastic_impact.solver_of(none) == "exact"
 

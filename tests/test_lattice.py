@@ -159,7 +159,8 @@ def test_the_vibration_energy_is_the_rods_less_its_quasi_static_state():
 def test_the_damping_scales_the_vibration_and_keeps_the_rest():
     """One transit's material damping (:func:`L._damp`) on random records: the vibration
     (about the quasi-static state) scaled by ``decay^2``, the momentum kept, the energy it
-    reports taken the rod's own loss; the quasi-static state is left as it is."""
+    reports taken the rod's own loss; the quasi-static state is left as it is.  And where the
+    ends are in the deviation (:func:`L._deviation_ends`), against the rod's state."""
     n, dt = 16, TAU / 16
     rng = np.random.default_rng(11)
     for case in range(5):
@@ -168,7 +169,17 @@ def test_the_damping_scales_the_vibration_and_keeps_the_rest():
         k = int(rng.integers(n, 5 * n))
         decay = 0.9 if case < 4 else 1.0
         total0, mom0, vib0 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
-        took = L._damp(down, up, k, n, Z, dt, n_top, n_foot, decay)
+        i_f, i_g = L.sent_integrals(down, up, k, n, dt)
+        # the ends' displacements in the deviation (its field with no mean), against the state
+        xi, wts, f, g = _rod_state(down, up, k, n, dt)
+        n_dev = f + g - (n_top + (n_foot - n_top) * xi / TAU)
+        u0 = np.sum(n_dev * (TAU - xi) / TAU * wts) / Z
+        u_top, u_foot = L._deviation_ends(down, up, k, n, Z, dt, n_top, n_foot,
+                                          (i_f - i_g) / (n * dt))
+        assert u_top == pytest.approx(u0, abs=1e-12 * np.sum(np.abs(f + g) * wts) / Z)
+        assert u_foot == pytest.approx(u0 - np.sum(n_dev * wts) / Z,
+                                       abs=1e-12 * np.sum(np.abs(f + g) * wts) / Z)
+        took = L._damp(down, up, k, n, Z, dt, n_top, n_foot, (i_f - i_g) / (n * dt), decay)
         total1, mom1, vib1 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
         assert mom1 == pytest.approx(mom0, abs=1e-12 * Z * TAU * 300)
         assert vib1 == pytest.approx(decay ** 2 * vib0, abs=1e-12 * total0), case
@@ -221,22 +232,105 @@ def test_a_free_rod_rings_down_at_the_materials_rate(force):
                                        rtol=0, atol=1e-12 * vib[0])
 
 
-def test_a_static_rod_does_not_creep_under_damping():
-    """The stem at rest on the rock under its load, the block resting on it: the material
-    damping leaves the static state as it is (its deviation from the quasi-static state is
-    none), and the top does not creep over a second (no quiet jump)."""
+def test_no_damping_is_taken_while_the_stem_rests_on_the_rock():
+    """The stem at rest on the rock under its load and the block's weight: the material
+    damping is taken only while both ends are free, so none here; the top stays put."""
     from dataclasses import replace
 
     rod = replace(STEEL, loss_factor=5e-3)
-    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=0.0)
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=9.81)
     foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
     res = L.solve(R.RodParams(rod, top, foot, preload=F0, duration=0.05), cells=16, quiet=0.0)
-    assert res.status == 0 and res.counters["damping_lumps"] > 1000
+    assert res.status == 0 and res.counters["damping_lumps"] == 0
     led = res.ledger
-    assert abs(led["rod_damping"][-1]) < 1e-15
-    assert abs(led["rod_momentum"][-1]) < 1e-15
-    me = led["mass_energy"]         # the top force's potential -F0 w: the top stays put
-    assert abs(me[-1] - me[0]) < 1e-15
+    assert led["rod_damping"][-1] == 0.0
+    ln = led["rod_length"]
+    assert abs(ln[-1] - ln[0]) < 1e-15
+
+
+def _free_mode(rod, n, mode, amp=1e-6, phase=0.3):
+    """The kernel's state for a free rod ringing in its ``mode``-th mode (no top force, the
+    block and the rock far away): ``u = amp cos(j pi x / L) cos(j pi t / tau + phase)``, its
+    waves sampled at the step ends over the transit before ``t = 0``, the ends at ``u``."""
+    z, tau = rod.impedance, rod.transit_time
+    dt = tau / n
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=0.0, gravity=0.0, gap=1.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=0.0)
+    cx = np.zeros(L.X_SIZE)
+    scale = z * amp * mode * math.pi / tau
+    cx[L.X_TINY_F], cx[L.X_TINY_W] = 1e-13 * scale, 1e-13 * scale * tau / z
+    cx[L.X_SPLIT] = 1e-9 * scale
+    cx[L.X_DECAY] = math.exp(-rod.damping_rate * tau)
+    cx[L.X_LUMPED] = -1.0
+    st_top, st_foot = np.zeros(R.S_SIZE), np.zeros(R.S_SIZE)
+    st_top[R.S_PHASE], st_top[R.S_MASS_X] = R.PH_FREE, -1.0
+    st_top[R.S_W] = amp * math.cos(phase)
+    st_foot[R.S_PHASE], st_foot[R.S_SURFACE] = R.PH_FREE, 1e-3       # the rock 1 mm below
+    down, up = np.zeros((n + 1, L.W_SIZE)), np.zeros((n + 1, L.W_SIZE))
+    omega = mode * math.pi / tau
+    for j in range(-n, 0):
+        for row, sign in ((down[j % (n + 1)], 1.0), (up[j % (n + 1)], -math.cos(mode * math.pi))):
+            row[L.W_N] = 1.0
+            for col, s in ((2, 0.0), (3, dt)):      # f = Z v(0) / 2, g = -Z v(L) / 2
+                row[col] = 0.5 * z * sign * -amp * omega * math.sin(omega * (j * dt + s) + phase)
+    # the foot where the sampled waves' strain puts it (the unstrained length 0)
+    i_f, i_g = L.sent_integrals(down, up, 0, n, dt)
+    st_foot[R.S_W] = st_top[R.S_W] - (i_f + i_g) / z
+    return (R._end_params(top, None), R._end_params(None, foot), st_top, st_foot, down, up, z,
+            dt, cx)
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_a_ringing_free_rods_ends_decay_about_its_centre_of_mass(mode):
+    """A free rod in its first or second mode, with a loss factor of 5e-3: at every transit
+    its vibration is the undamped rod's times ``exp(-2 sigma t)``, and so is each end's
+    distance from the centre of mass (the centre of mass from the rod's state itself,
+    :func:`_rod_state`: it does not move); the unstrained length the ends and the strain imply
+    stays the same; jumped and stepped runs agree.  (An even mode's ends come back to the same
+    place at every transit: damping the waves without moving the ends would freeze them.)"""
+    from dataclasses import replace
+
+    n, transits, every = 16, 300, 10          # the state every 10 transits (jumps between)
+    out = {}
+    for loss, jump in ((0.0, False), (5e-3, False), (5e-3, True)):
+        rod = replace(STEEL, loss_factor=loss)
+        ep_t, ep_f, st_t, st_f, down, up, z, dt, cx = _free_mode(rod, n, mode)
+        cx[L.X_JUMP] = 1.0 if jump else 0.0
+        events, samples = np.zeros((64, R.V_SIZE)), np.zeros((1, L.SAMPLE_COLUMNS))
+        k, n_ev, n_smp, rows = 0, 0, 0, []
+        for tr in range(0, transits + 1, every):
+            while k < tr * n:
+                k, events, n_ev, samples, n_smp = L.run(ep_t, ep_f, st_t, st_f, down, up, z,
+                                                        dt, n, k, tr * n, cx, events, n_ev,
+                                                        samples, n_smp, 10 ** 9)
+            assert cx[L.X_STATUS] == 0 and n_ev == 0
+            xi, wts, f, g = _rod_state(down, up, k, n, dt)
+            # the centre of mass of u(x) = W_top - int_0^x N / EA: W_top less
+            # int N (L - x) dx / (L EA) (x as time along the rod, EA = Z c)
+            tau = n * dt
+            com = st_t[R.S_W] - np.sum((f + g) * (tau - xi) / tau * wts) / z
+            i_f, i_g = L.sent_integrals(down, up, k, n, dt)
+            rows.append((st_t[R.S_W] - com, st_f[R.S_W] - com, com, i_f - i_g,
+                         st_f[R.S_W] - st_t[R.S_W] + (i_f + i_g) / z,
+                         L.vibration_energy(down, up, k, n, z, dt, 0.0, 0.0)))
+        out[loss, jump] = np.array(rows)
+        assert (cx[L.X_JUMPED] > 0.5 * transits * n) == jump
+    sigma = replace(STEEL, loss_factor=5e-3).damping_rate
+    t = np.arange(0, transits + 1, every) * STEEL.transit_time
+    ref = out[0.0, False]
+    for key in ((5e-3, False), (5e-3, True)):
+        o = out[key]
+        decay = np.exp(-sigma * t)
+        np.testing.assert_allclose(o[:, 0], decay * ref[:, 0], rtol=0, atol=1e-9 * 1e-6)
+        np.testing.assert_allclose(o[:, 1], decay * ref[:, 1], rtol=0, atol=1e-9 * 1e-6)
+        np.testing.assert_allclose(o[:, 2], o[0, 2], rtol=0, atol=1e-9 * 1e-6)     # the COM
+        np.testing.assert_allclose(o[:, 3], 0.0, rtol=0, atol=1e-12 * Z * 1e-6)
+        np.testing.assert_allclose(o[:, 4], o[0, 4], rtol=0, atol=1e-15)          # length
+        np.testing.assert_allclose(o[:, 5], decay ** 2 * ref[:, 5], rtol=1e-10)
+        assert o[-1, 5] < 0.1 * o[0, 5]
+    # the undamped ends do ring: a distance from the centre of mass of order the amplitude
+    assert np.max(np.abs(ref[:, 0])) > 0.5e-6
+    np.testing.assert_allclose(out[5e-3, True], out[5e-3, False], rtol=0, atol=1e-15)
 
 
 def test_saint_venant_until_the_first_reflection():
@@ -398,7 +492,7 @@ def test_the_pinched_phase_keeps_the_run_going():
     from ultradrill_cli import elastic_impact
 
     cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=200 ms",
-                             "simulation.impact.body_free=false"])[0]
+                             "simulation.impact.body_free=false", "stem.damping=none"])[0]
     params = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0)
     errs, pinches = {}, 0
     top = params.top
@@ -614,11 +708,11 @@ def test_a_grazing_foot_on_sandstone_runs_to_the_end():
     """The chain that chattered before the retouch (sandstone, beta 1, kappa 2.88e5): the foot
     released with its spring far above the rock's 0.1 kN threshold, back within picoseconds,
     crushing, unloading and released again at once, 4096 times, until the run stopped at
-    0.99 s.  Now the foot goes on with its blow, and the run reaches its end with its ledger
-    closed."""
+    0.99 s (the undamped stem of then).  Now the foot goes on with its blow, and the run
+    reaches its end with its ledger closed."""
     cfg = load_config("configs/elastic-stem.yaml", [
         "rock=sandstone", "calibration.threshold_factor=1.0",
-        "calibration.crushing_factor=287874.26920046064",
+        "calibration.crushing_factor=287874.26920046064", "stem.damping=none",
         "simulation.drill.duration=1.2", "simulation.drill.warmup=0"])[0]
     run = drilling.run_rock(cfg)
     res = run.blows.impact
@@ -729,26 +823,34 @@ def test_how_far_a_steps_displacement_bows_from_its_chord():
 
 def test_a_dip_inside_one_step_is_caught():
     """An event function that falls below 0 inside a step and is back above it by the step's
-    end.  A line plus an exponential and a parabola (:func:`lattice._dip`) against a dense
-    sampling; the block passing just onto the top and off again within one step (sampled at
-    the step's end only, the landing would be missed: it fires at the parabola's first root);
+    end.  A line plus an exponential, a parabola, or both (:func:`lattice._dip`) against a
+    dense sampling; the block passing just onto the top and off again within one step
+    (sampled at the step's end only, the landing would be missed: it fires at the parabola's
+    first root); the foot touching a surface that still springs back (both terms);
     the vibrating face passing just through the block within one step (its gap known by a
     bound on its curvature, then sampled)."""
     rng = np.random.default_rng(3)
-    for _ in range(40):
+    for _ in range(120):
         h = rng.uniform(0.5, 2.0)
         g0, g1 = rng.uniform(-0.2, 1.0, size=2)
         s = np.linspace(0.0, h, 400001)
-        if rng.random() < 0.5:
+        pick = rng.random()
+        if pick < 0.33:
             c, lam, kap = rng.uniform(-2, 2), rng.uniform(0.01, 30) / h, 0.0
             x = lam * h
             f = g0 + (g1 - g0) * s / h + c * (np.expm1(-lam * s) - np.expm1(-x) * s / h)
-        else:
+        elif pick < 0.67:
             c, lam, kap = 0.0, 0.0, rng.uniform(-5, 5)
             f = g0 + (g1 - g0) * s / h + 0.5 * kap * s * (s - h)
+        else:       # both (the touch on a surface still relaxing, :func:`lattice._dip2`)
+            c, lam, kap = rng.uniform(-2, 2), rng.uniform(0.01, 30) / h, rng.uniform(-5, 5)
+            x = lam * h
+            f = (g0 + (g1 - g0) * s / h + c * (np.expm1(-lam * s) - np.expm1(-x) * s / h)
+                 + 0.5 * kap * s * (s - h))
         sm, vm = L._dip(g0, g1, c, lam, kap, h)
-        if sm > 0:
-            assert vm == pytest.approx(f[1:-1].min(), abs=1e-9) and 0 < sm < h
+        if sm > 0:      # an inner minimum: the least on the step, with the ends
+            assert 0 < sm < h and vm == pytest.approx(np.interp(sm, s, f), abs=1e-9)
+            assert min(vm, g0, g1) == pytest.approx(f.min(), abs=1e-9)
         else:
             assert f[1:-1].min() >= min(g0, g1) - 1e-12       # least at an end
     h, v0 = TAU / 32, 1.0
@@ -787,3 +889,23 @@ def test_a_dip_inside_one_step_is_caught():
     assert kind == R.EV_HORN and cx[L.X_DIPS] == 1
     root = h / 2 - math.acos(1 - delta / amp) / w     # the first crossing
     assert r == pytest.approx(root, rel=1e-9)
+    # the foot leaving a rock whose surface still springs back (the dashpot's relaxation,
+    # M68) faster than the foot at first: the gap dips to -1e-12 m inside the step and is
+    # clear at both its ends; the first crossing against a dense sampling
+    c_dash = 315.0
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=c_dash)
+    ep = R._end_params(None, foot)
+    lam, depth = K2 / c_dash, 2e-9
+    d0, d1 = -0.3 * Z * depth * lam, -0.1 * Z * depth * lam * lam
+    s = np.linspace(0.0, h, 400001)
+    f = -2 * (d0 * s + 0.5 * d1 * s * s) / Z + depth * np.exp(-lam * s)
+    w0 = f.min() + 1e-12
+    st = np.zeros(R.S_SIZE)
+    st[R.S_PHASE], st[R.S_W], st[R.S_RELAX_N] = R.PH_FREE, w0, depth * K2
+    L._foot_at(ep, st, Z, d0, d1, 0.0, 0.0, q0)
+    L._foot_at(ep, st, Z, d0, d1, h, 0.0, q)
+    assert q0[L.Q_G0] > 5e-11 and q[L.Q_G0] > 5e-11
+    cx[:] = 0.0
+    r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+    assert kind == R.EV_CONTACT and cx[L.X_DIPS] == 1
+    assert r == pytest.approx(s[np.argmax(f - w0 < 0)], abs=2 * h / 400000)

@@ -1083,8 +1083,8 @@ def elastic_blow(cfg, law, block_velocity, stem_velocity):
     eq. 14, no alpha2); or, with ``block_velocity`` None, the stem arriving at ``stem_velocity``
     (m/s). With ``simulation.contact.foot_radiation`` the foot radiates into the rock through
     :func:`radiation_damping`.  The exact rod solver is lossless: the stem's material damping
-    is left out over the one blow (``sigma t``, about 1e-3 of the stem's energy over the
-    30 us of a blow at the steel's q_m; docs/model.md 5.7.5)."""
+    is left out over the one blow (``2 sigma t``, about 2e-3 of the stem's vibration energy
+    over the 30 us of a blow at the steel's q_m; docs/model.md 5.7.5)."""
     from dataclasses import replace
 
     from .rod import block_blow

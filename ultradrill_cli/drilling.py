@@ -656,8 +656,11 @@ def data_key(cfgs: list[DrillConfig]) -> str:
             # the elastic stem's solver settings do not touch the rigid chain
             for key in ("stem_solver", "stem_cells", "stem_quiet"):
                 imp.pop(key, None)
-        elif imp.get("stem_solver") == "lattice":
-            imp["stem_solver"] = None   # null runs the lattice in the drill: the same chain
+        else:
+            if parts[-1]["stem"].get("damping") == "none":
+                del parts[-1]["stem"]["damping"]    # lossless: the digests of before it
+            if imp.get("stem_solver") == "lattice":
+                imp["stem_solver"] = None   # null runs the lattice in the drill: the same chain
         if imp.get("foot_radiation") is True and imp.get("contact_stiffness") is None:
             del imp["foot_radiation"], imp["contact_stiffness"]
         parts[-1]["sim"] = {"drill": {k: raw["simulation"]["drill"][k]

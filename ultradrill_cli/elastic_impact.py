@@ -72,9 +72,12 @@ def check_supported(cfg, command: str = "impact") -> None:
         rows.append(("simulation.impact.initial.y0", repr(s.initial.y0),
                      f"at or above the stem's top x0 = {s.initial.x0!r}"))
     if solver_of(cfg, command) == "lattice" and s.contact_stiffness is not None:
+        why = ("null with simulation.impact.stem_solver lattice (direct contact only; the exact "
+               "solver takes a contact stiffness")
+        if s.stem_solver is None and command != "drill" and damped(cfg):
+            why += ", with stem.damping none: the lattice is chosen for the damped stem"
         rows.append(("simulation.impact.contact_stiffness", repr(s.contact_stiffness),
-                     "null with simulation.impact.stem_solver lattice (direct contact only; "
-                     "the exact solver takes a contact stiffness)"))
+                     why + ")"))
     if solver_of(cfg, command) == "exact" and damped(cfg):
         rows.append(("stem.damping", repr(cfg.stem.damping),
                      "none with simulation.impact.stem_solver exact (the exact rod solver is "

@@ -154,11 +154,13 @@ energy exactly."""
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
- X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS) = range(27)
-X_SIZE = 27
+ X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED) = range(28)
+X_SIZE = 28
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
 once a transit (at the steps ``k = 0 mod n``, :func:`_damp`; 1: lossless); ``X_DAMPED`` the
-energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often."""
+energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
+``X_SKIPPED`` how often it was left out because moving the ends would have put one on the
+block or the rock."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -408,16 +410,19 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
     ph = st[S_PHASE]
     if ph == PH_FREE:
         q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
-        # the touch: a parabola, unless the surface still relaxes (not certified then)
-        relaxing = c > 0.0 and st[S_RELAX_N] != 0.0
-        q[Q_SHAPE], q[Q_C0], q[Q_K0] = 0.0 if relaxing else 1.0, 0.0, -2.0 * d1 / z
+        # the touch: a parabola, and while the surface still relaxes an exponential too
+        # (:func:`_dip2`)
+        q[Q_SHAPE], q[Q_C0], q[Q_K0] = 1.0, 0.0, -2.0 * d1 / z
         q[Q_N] = 0.0
         q[Q_VEL] = 2.0 * d / z
         q[Q_W] = st[S_W] + 2.0 * (d0 * s + 0.5 * d1 * s * s) / z
         q[Q_OUT] = -d
         gap = st[S_SURFACE] + st[S_DR] - q[Q_W]
-        if c > 0.0:
-            gap += (st[S_RELAX_N] / k2) * math.exp(-(k2 / c) * (t0 + s - st[S_RELAX_T]))
+        if c > 0.0 and st[S_RELAX_N] != 0.0:
+            lam = k2 / c
+            c_rel = (st[S_RELAX_N] / k2) * math.exp(-lam * (t0 - st[S_RELAX_T]))
+            gap += c_rel * math.exp(-lam * s)
+            q[Q_LAM], q[Q_C0] = lam, c_rel
         q[Q_G0] = gap
         return EV_CONTACT, -1
     zc = z + c
@@ -532,6 +537,8 @@ def _dip(g0, g1, c, lam, kap, h):
     ``(s, value)``, ``(-1, inf)`` if it has no inner minimum."""
     if not (abs(g0) < math.inf and abs(g1) < math.inf):
         return -1.0, math.inf      # a threshold at infinity: no crushing to find
+    if c != 0.0 and kap != 0.0:
+        return _dip2(g0, g1, c, lam, kap, h)
     d = g1 - g0
     if c != 0.0 and lam * h > 0.0:
         # a minimum of f = a maximum of -f (:func:`_inner_max`)
@@ -550,6 +557,49 @@ def _dip(g0, g1, c, lam, kap, h):
             return -1.0, math.inf
         return u * h, g0 + d * u + 0.5 * kap * h * h * u * (u - 1.0)
     return -1.0, math.inf
+
+
+@njit(nrt=False)
+def _dip2(g0, g1, c, lam, kap, h):
+    """:func:`_dip` with both terms: ``g(s) = chord + c phi(s) + kap s (s - h) / 2``,
+    ``phi`` the exponential less its chord.  ``g'' = c lam^2 exp(-lam s) + kap`` is monotone,
+    so ``g'`` is monotone on each side of the one point where ``g''`` may change sign: each
+    side holds at most one root of ``g'`` where it rises through 0 (a minimum), found by
+    bisection.  ``(s, value)`` of the least inner minimum, ``(-1, inf)`` if none."""
+    if not (abs(g0) < math.inf and abs(g1) < math.inf) or not (h > 0.0 and lam > 0.0):
+        return -1.0, math.inf
+    d = g1 - g0
+    om = -math.expm1(-lam * h)
+    split = h                   # where g'' changes sign, if inside
+    r = -kap / (c * lam * lam) if c != 0.0 else 0.0
+    if 0.0 < r < 1.0:
+        si = -math.log(r) / lam
+        if 0.0 < si < h:
+            split = si
+    best_s, best_v = -1.0, math.inf
+    for i in range(2):
+        a, b = (0.0, split) if i == 0 else (split, h)
+        if b <= a:
+            continue
+        ga = d / h + c * (om / h - lam * math.exp(-lam * a)) + kap * (a - 0.5 * h)
+        gb = d / h + c * (om / h - lam * math.exp(-lam * b)) + kap * (b - 0.5 * h)
+        if not (ga < 0.0 < gb):
+            continue
+        for _ in range(BISECTIONS):
+            mid = 0.5 * (a + b)
+            if mid <= a or mid >= b:
+                break
+            gm = d / h + c * (om / h - lam * math.exp(-lam * mid)) + kap * (mid - 0.5 * h)
+            if gm < 0.0:
+                a = mid
+            else:
+                b = mid
+        s = 0.5 * (a + b)
+        v = (g0 + d * s / h + c * (math.expm1(-lam * s) + om * s / h)
+             + 0.5 * kap * s * (s - h))
+        if v < best_v:
+            best_s, best_v = s, v
+    return best_s, best_v
 
 
 @njit(nrt=False)
@@ -918,14 +968,50 @@ def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
 
 
 @njit
-def _damp(down, up, k, n, z, dt, n_top, n_foot, decay):
+def _deviation_ends(down, up, k, n, z, dt, n_top, n_foot, zv):
+    """Where the ends are in the vibration (m, down): the displacement of the rod's deviation
+    from the quasi-static state (:func:`_reference`) at the top and at the foot, the
+    deviation's displacement field taken with no mean (the quasi-static state carries the
+    centre of mass): ``u'(0) = int N' (L - x) dx / (L EA)``, ``u'(L) = u'(0) - int N' dx / EA``,
+    ``N' = f' + g'`` (each wave's share integrated over its own records, exactly); ``zv``
+    is ``Z P / M``, the rigid velocity times ``Z``."""
+    tau = n * dt
+    m = n + 1
+    s0_sum, s1_sum = 0.0, 0.0
+    for jj in range(n):
+        i = (k - n + jj) % m
+        base = (n - jj) * dt
+        for is_down in (True, False):
+            row = down[i] if is_down else up[i]
+            n_seg = int(row[W_N])
+            for j in range(n_seg):
+                s0 = row[1 + 3 * j]
+                s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
+                ln = s1 - s0
+                a = row[2 + 3 * j] - _reference(is_down, base - s0, n_top, n_foot, zv, tau)
+                b = row[3 + 3 * j] - _reference(is_down, base - s1, n_top, n_foot, zv, tau)
+                # the weight (L - x) / L: 1 - age / tau for the down wave, age / tau for the up
+                wa = (base - s0) / tau
+                wb = (base - s1) / tau
+                if is_down:
+                    wa, wb = 1.0 - wa, 1.0 - wb
+                s0_sum += 0.5 * ln * (a + b)
+                # a line times a line: Simpson, exact
+                s1_sum += ln * (a * wa + (a + b) * (wa + wb) + b * wb) / 6.0
+    return s1_sum / z, (s1_sum - s0_sum) / z
+
+
+@njit
+def _damp(down, up, k, n, z, dt, n_top, n_foot, zv, decay):
     """The material damping over a transit, taken at once: every wave in the rod less the
     quasi-static state's (:func:`_reference`) scaled by ``decay = exp(-sigma tau)``.  It keeps
-    the rod's momentum (the deviation carries none) and the quasi-static state (a rod at rest
-    under a static load does not creep, a rigid motion is not slowed); in free flight it is
-    the exact decay of every mode, ``exp(-sigma t)``.  Returns the energy it took (J)."""
-    i_f, i_g = sent_integrals(down, up, k, n, dt)
-    zv = (i_f - i_g) / (n * dt)
+    the rod's momentum (the deviation carries none) and the quasi-static state (a rigid motion
+    is not slowed); in free flight it is the exact decay of every mode, ``exp(-sigma t)``.
+    The ends, which are where the waves put them, are to be moved with the vibration (by the
+    caller): each by ``(decay - 1)`` times its displacement in the deviation
+    (:func:`_deviation_ends`), so that the rod's length stays what its strain says and its
+    centre of mass does not move.  ``zv``: ``Z P / M``.  Returns the energy the waves lost
+    (J)."""
     tau = n * dt
     m = n + 1
     before = 0.0
@@ -1095,6 +1181,10 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         sp_f[i] = hi
     scale_w = abs(st_top[S_W]) + abs(st_top[S_MASS_X]) + abs(st_foot[S_W])
     slack = 1e-13 * scale_w + 1e-12 * (sp_t.max() + sp_f.max())
+    if cx[X_DECAY] < 1.0:
+        # the damped velocity is w times the undamped plus 1 - w times the rigid motion's,
+        # whose displacement bows from its chord by (f0 / M) dt^2 / 8
+        slack += 0.125 * abs(f0) / (z * n * dt) * dt * dt
     sp_t += slack
     sp_f += slack
     margin_t, margin_f = sp_t.max(), sp_f.max()
@@ -1117,10 +1207,12 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         step_t[i] = (f0 * dt - 2.0 * ia) / z
         step_f[i] = 2.0 * idd / z
     # the rigid part: the rod's momentum P (the first n rows are the rod now) and ``f0``
-    # accelerating it, v(x) = vbar + f0 x / M; each end's displacement over a step is the
-    # rigid motion's plus a part of period T (the rod's modes about the quasi-static state,
-    # which the material damping scales by ``decay`` at each transit's start,
-    # :func:`_damp`: by w_i = decay^L(i) over step i, L(i) the transits begun since k)
+    # accelerating it, v(x) = vbar + f0 x / M; each end's position is the rigid motion's
+    # plus its displacement in the rod's modes about the quasi-static state, U, which the
+    # material damping scales by ``decay`` at each transit's start (:func:`_damp`):
+    # w U, w = decay^L, L the transits begun since k.  U starts at what the waves hold
+    # (:func:`_deviation_ends`) and moves by the undamped partial sums D of each end's steps
+    # less the rigid motion's
     mass = z * n * dt
     p_rod = 0.0
     for i in range(n):
@@ -1128,25 +1220,21 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     vbar = p_rod / mass
     quad = f0 / (2.0 * mass)
     decay = cx[X_DECAY]
-    cum_t, cum_f = np.zeros(2 * n + 1), np.zeros(2 * n + 1)     # damped, one round trip
-    lo_t, hi_f, per_t, per_f = 0.0, 0.0, 0.0, 0.0                  # undamped partial sums
-    wt = 1.0
+    u0_t, u0_f = (_deviation_ends(down, up, k, n, z, dt, f0, 0.0, p_rod / (n * dt))
+                  if decay < 1.0 else (0.0, 0.0))
+    dev_t, dev_f = np.zeros(2 * n + 1), np.zeros(2 * n + 1)       # U - U(0), one round trip
+    w_in = np.ones(2 * n + 1)               # decay^L after step i's start (w_in[2n] = dd)
     for i in range(2 * n):
-        if i > 0 and (k + i) % n == 0:
-            wt *= decay
         rigid = vbar * dt + 2.0 * quad * dt * dt * (i + 0.5)
-        dv_t, dv_f = step_t[i] - rigid, step_f[i] - rigid
-        per_t += dv_t
-        per_f += dv_f
-        lo_t, hi_f = min(lo_t, per_t), max(hi_f, per_f)
-        cum_t[i + 1] = cum_t[i] + wt * dv_t
-        cum_f[i + 1] = cum_f[i] + wt * dv_f
-    # the damped periodic part is a mean of the undamped partial sums with decreasing weights
-    # (Abel's summation): within their range, widened by their drift over the trips (the
+        dev_t[i + 1] = dev_t[i] + step_t[i] - rigid
+        dev_f[i + 1] = dev_f[i] + step_f[i] - rigid
+        w_in[i + 1] = w_in[i] * decay if (k + i + 1) % n == 0 else w_in[i]
+    # U's range over the jump: one round trip's, widened by its drift over the trips (the
     # modes' net displacement over a round trip, 0 but for rounding)
     max_trips = (k_end - k) // (2 * n)
-    lo_t -= abs(per_t) * (max_trips + 1)
-    hi_f += abs(per_f) * (max_trips + 1)
+    per_t, per_f = dev_t[2 * n], dev_f[2 * n]
+    lo_u = u0_t + dev_t.min() - abs(per_t) * (max_trips + 1)
+    hi_u = u0_f + dev_f.max() + abs(per_f) * (max_trips + 1)
     dd = decay * decay                      # a round trip: two transits
     lin_t = lin_f = vbar
     horn = not math.isinf(ep_top[E_HORN])
@@ -1158,11 +1246,14 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     jumps = 0
     fail = -1       # the first step (counted from k, 1-based) whose end is not clear
     ab = ep_top[E_BODY_A] if bm > 0.0 else 0.0
-    pw, geo = 1.0, 0.0          # dd^jumps, sum of dd^q for q < jumps
+    pw = 1.0                    # dd^jumps
     while jumps < max_trips:
         # first the whole round trip at once: each gap's lower bound (the periodic parts at
-        # their extremes, the faces' band) is a quadratic in x, smallest at an end or vertex
+        # their extremes, the faces' band) is a quadratic in x, smallest at an end or vertex;
+        # w U with w in [pw dd, pw] and U in its range is bounded at a corner
         xa, xb = 2 * n * jumps * dt, 2 * n * (jumps + 1) * dt
+        lo_t = -u0_t + (pw * lo_u if lo_u < 0.0 else pw * dd * lo_u)
+        hi_f = -u0_f + (pw * hi_u if hi_u > 0.0 else pw * dd * hi_u)
         land = _quad_min(quad - 0.5 * g, lin_t - v0, st_top[S_W] + lo_t - margin_t - x0, xa, xb)
         rock = _quad_min(-quad, -lin_f, floor - st_foot[S_W] - hi_f - margin_f, xa, xb)
         face = math.inf
@@ -1171,7 +1262,6 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
                              x0 - ep_top[E_HORN] - st_top[S_BODY_X] - amp, xa, xb) \
                 - margin_h - (abs(g) + abs(ab)) * xb * dt
         if land > tol and rock > tol and face > tol:
-            geo += pw
             pw *= dd
             jumps += 1
             continue
@@ -1182,11 +1272,16 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
             nxt = (i + 1) % (2 * n)         # the rows repeat each round trip (but for f0)
             mt = max(sp_t[i], sp_t[nxt])
             mf = max(sp_f[i], sp_f[nxt])
-            if st_top[S_W] + trend + geo * cum_t[2 * n] + pw * cum_t[i + 1] - mt - bx <= tol:
+            # at the step's end, before and after a transit's damping there
+            ut = u0_t + jumps * per_t + dev_t[i + 1]
+            uf = u0_f + jumps * per_f + dev_f[i + 1]
+            wa, wb = pw * w_in[i], pw * w_in[i + 1]
+            top_w = st_top[S_W] + trend - u0_t + min(wa * ut, wb * ut)
+            if top_w - mt - bx <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
-            if floor - (st_foot[S_W] + (lin_f + quad * x) * x + geo * cum_f[2 * n]
-                        + pw * cum_f[i + 1] + mf) <= tol:
+            foot_w = st_foot[S_W] + (lin_f + quad * x) * x - u0_f + max(wa * uf, wb * uf)
+            if floor - (foot_w + mf) <= tol:
                 fail = 2 * n * jumps + i + 1
                 break
             if horn:
@@ -1201,7 +1296,6 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
                         break
         if fail > 0:
             break
-        geo += pw
         pw *= dd
         jumps += 1
     # the steps jumped: whole round trips, or up to the step in which an event could happen
@@ -1244,11 +1338,13 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     d_end = 0.5 * (f0 + z * v_sent) + big_w * (d_end - 0.5 * (f0 + z * v_sent))
     q_trips, r_steps = divmod(shift - 1, 2 * n)
     r_steps += 1
-    pw_q = dd ** q_trips
-    geo_q = (1.0 - pw_q) / (1.0 - dd) if dd < 1.0 else float(q_trips)
-    moved_t = (lin_t + quad * x) * x + geo_q * cum_t[2 * n] + pw_q * cum_t[r_steps]
+    ut = u0_t + q_trips * per_t + dev_t[r_steps]
+    uf = u0_f + q_trips * per_f + dev_f[r_steps]
+    moved_t = (lin_t + quad * x) * x - u0_t + big_w * ut
     st_top[S_W] += moved_t
-    st_foot[S_W] += (lin_f + quad * x) * x + geo_q * cum_f[2 * n] + pw_q * cum_f[r_steps]
+    st_foot[S_W] += (lin_f + quad * x) * x - u0_f + big_w * uf
+    if decay < 1.0:
+        cx[X_LUMPS] += lumps
     st_top[S_VEL] = (f0 - 2.0 * a_end) / z
     st_foot[S_VEL] = 2.0 * d_end / z
     if decay < 1.0:
@@ -1301,12 +1397,30 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     check_jump = 0
     decay = cx[X_DECAY]
     while k < k_end and done < budget:
-        if decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k:
-            # the material damping, once a transit (:func:`_damp`)
-            cx[X_DAMPED] += _damp(down, up, k, n, z, dt, ep_top[E_F0] + st_top[S_N],
-                                  st_foot[S_N], decay)
+        if (decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k and st_foot[S_PHASE] == PH_FREE
+                and (st_top[S_PHASE] == PH_FREE or st_top[S_PHASE] == PH_ON_HORN)):
+            # the material damping, once a transit, while both ends are free (:func:`_damp`),
+            # the ends moved with it, unless that would put the top on the block or the foot
+            # on the rock (then left out: a lumped move is not a motion the events can follow);
+            # the top force's work on the top's move is the damping's too
+            i_f, i_g = sent_integrals(down, up, k, n, dt)
+            zv = (i_f - i_g) / (n * dt)
+            u_top, u_foot = _deviation_ends(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv)
+            d_top, d_foot = (decay - 1.0) * u_top, (decay - 1.0) * u_foot
+            gap_foot = st_foot[S_SURFACE] + st_foot[S_DR] - st_foot[S_W] - d_foot
+            if ep_foot[E_DAMP] > 0.0 and st_foot[S_RELAX_N] != 0.0:
+                gap_foot += (st_foot[S_RELAX_N] / ep_foot[E_K2]) * math.exp(
+                    -(ep_foot[E_K2] / ep_foot[E_DAMP]) * (k * dt - st_foot[S_RELAX_T]))
+            tiny = cx[X_TINY_W]
+            if st_top[S_W] + d_top - st_top[S_MASS_X] > tiny and gap_foot > tiny:
+                lost = _damp(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv, decay)
+                st_top[S_W] += d_top
+                st_foot[S_W] += d_foot
+                cx[X_DAMPED] += lost + ep_top[E_F0] * d_top
+                cx[X_LUMPS] += 1.0
+            else:
+                cx[X_SKIPPED] += 1.0
             cx[X_LUMPED] = k
-            cx[X_LUMPS] += 1.0
         if (cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2
                 and st_top[S_PHASE] != PH_PINCHED):
             check = n
@@ -1417,9 +1531,12 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
 
     Returns a :class:`rod.RodResult` (no pieces; the ledger at the start, at each of ``marks``
     (s) and at the end, with ``quiet_removed``, the energy the quiet jumps took out, in its
-    balance, ``rod_momentum`` (N s, down) and ``rod_vibration_energy``, the waves' energy less
-    the rigid-body motion's and the mean strain's (J); counters ``steps``, ``quiet_steps``,
-    ``quiets``).  Ends: a ``mass`` top in direct contact (or its block in flight, a vibrating
+    balance, ``rod_momentum`` (N s, down), ``rod_vibration_energy``, the energy of the waves'
+    deviation from the quasi-static state (J, :func:`vibration_energy`), ``rod_length``, the
+    foot's position less the top's plus the rod's compression ``int N dx / EA`` (m: its
+    unstrained length, a constant but for rounding), ``rod_damping``, what the material
+    damping took (J, :func:`_damp`); counters ``steps``, ``quiet_steps``, ``quiets``,
+    ``damping_lumps``).  Ends: a ``mass`` top in direct contact (or its block in flight, a vibrating
     horn and a free body), a ``rock`` foot.
     ``p.jump``: the free flights of stem and block are jumped (:func:`_flight_jump`; only
     past ``p.sample_until``); counter ``jumped_steps``.
@@ -1474,6 +1591,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     k_end = int(math.ceil(p.duration / dt - 1e-9))
     stops = sorted({min(k_end, max(0, int(round(t / dt)))) for t in marks} | {k_end})
     t_win, ledger = [], {k: [] for k in ("rod_energy", "rod_momentum", "rod_vibration_energy",
+                                         "rod_length",
                                          "mass_energy", "foot_elastic_energy",
                                          "foot_work", "dissipation", "radiated", "horn_work",
                                          "horn_loss", "quiet_removed", "rod_damping",
@@ -1493,8 +1611,10 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
         diss = R._dissipation(foot, foot_st)
         rad = float(foot_st[R.S_RADIATED])
         t_win.append(k * dt)
+        length = float(foot_st[R.S_W] - top_st[R.S_W]) + (i_f + i_g) / z
         for key, val in (("rod_energy", rod_e), ("rod_momentum", i_f - i_g),
-                         ("rod_vibration_energy", vib), ("mass_energy", mass_e),
+                         ("rod_vibration_energy", vib), ("rod_length", length),
+                         ("mass_energy", mass_e),
                          ("foot_elastic_energy", elastic), ("foot_work", elastic + diss + rad),
                          ("dissipation", diss), ("radiated", rad),
                          ("horn_work", float(top_st[R.S_HORN_WORK])),
@@ -1540,7 +1660,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     jumped_steps=int(cx[X_JUMPED]), steps_on_rock=int(cx[X_ON_ROCK]),
                     steps_on_top=int(cx[X_ON_TOP]), steps_on_horn=int(cx[X_ON_HORN]),
                     jump_attempts=int(cx[X_ATTEMPTS]), dips=int(cx[X_DIPS]),
-                    damping_lumps=int(cx[X_LUMPS]),
+                    damping_lumps=int(cx[X_LUMPS]), damping_skipped=int(cx[X_SKIPPED]),
                     split_overflows=int(cx[X_OVERFLOW]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(

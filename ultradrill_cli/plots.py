@@ -441,7 +441,7 @@ def trajectories_figure(data: GroupData) -> Figure:
                 + ((f" of a {run_s * 1e3:.4g} ms run" if run_s < 1 else f" of a {run_s:.4g} s run")
                    if run_s else ""))
         contacts = data.summary.get("stem_contacts")        # the elastic stem's landings
-        axes[0].set_title(f"Free-mass trajectories ({mode} mode), {span}: "
+        axes[0].set_title(f"Free-mass trajectories ({mode} mode), {span}:\n"
                           f"{data.summary.get('stem_impacts', 0)} stem"
                           + (f" ({contacts} landings)" if contacts is not None else "")
                           + f", {data.summary.get('horn_impacts', 0)} horn impacts"

@@ -346,6 +346,8 @@ def rock_tables(title: str, summary: dict, console) -> None:
     for r in rows:
         chain.add_column(r["rock"], justify="right")
     for name, key, scale in lines:
+        if all(r.get(key) is None for r in rows):
+            continue        # a figure of the other stem model (the elastic stem's radiation)
         chain.add_row(name, *[_g3(r.get(key), scale) for r in rows])
     print_wide(rates, console)
     print_wide(chain, console)
