@@ -233,12 +233,12 @@ def test_a_free_rod_rings_down_at_the_materials_rate(force):
 
 
 def test_no_damping_is_taken_while_the_stem_rests_on_the_rock():
-    """The stem at rest on the rock under its load and the block's weight: the material
+    """The stem at rest on the rock under its load, the block resting on it: the material
     damping is taken only while both ends are free, so none here; the top stays put."""
     from dataclasses import replace
 
     rod = replace(STEEL, loss_factor=5e-3)
-    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=9.81)
+    top = R.Top(kind="mass", mass=0.005, velocity=0.0, force=F0, gravity=0.0)
     foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
     res = L.solve(R.RodParams(rod, top, foot, preload=F0, duration=0.05), cells=16, quiet=0.0)
     assert res.status == 0 and res.counters["damping_lumps"] == 0
@@ -246,6 +246,44 @@ def test_no_damping_is_taken_while_the_stem_rests_on_the_rock():
     assert led["rod_damping"][-1] == 0.0
     ln = led["rod_length"]
     assert abs(ln[-1] - ln[0]) < 1e-15
+    me = led["mass_energy"]         # the top force's potential -F0 w: the top stays put
+    assert abs(me[-1] - me[0]) < 1e-15
+
+
+@pytest.mark.parametrize("near", ["block", "rock"])
+def test_a_transits_damping_that_would_put_an_end_on_the_block_or_rock_is_left_out(near):
+    """A free rod ringing in its first mode, its top below its mean and its foot above (the
+    damping moves both towards the mean, 7 nm at a loss factor of 5e-3), with the block 3 nm
+    above the top or the rock 3 nm below the foot: the damping at the start is left out
+    (``damping_skipped``), the run goes on and the end meets the block or the rock; with
+    nothing near, it is taken."""
+    from dataclasses import replace
+
+    rod = replace(STEEL, loss_factor=5e-3)
+    n = 16
+    ep_t, ep_f, st_t, st_f, down, up, z, dt, cx = _free_mode(rod, n, 1)
+    i_f, i_g = L.sent_integrals(down, up, 0, n, dt)
+    u_top, u_foot = L._deviation_ends(down, up, 0, n, z, dt, 0.0, 0.0, (i_f - i_g) / (n * dt))
+    decay = cx[L.X_DECAY]
+    assert (decay - 1) * u_top < -5e-9 and (decay - 1) * u_foot > 5e-9   # towards each other
+    if near == "block":
+        st_t[R.S_MASS_X] = st_t[R.S_W] - 3e-9
+    else:
+        st_f[R.S_SURFACE] = st_f[R.S_W] + 3e-9
+    events, samples = np.zeros((64, R.V_SIZE)), np.zeros((1, L.SAMPLE_COLUMNS))
+    k, events, n_ev, samples, n_smp = L.run(ep_t, ep_f, st_t, st_f, down, up, z, dt, n, 0,
+                                            1, cx, events, 0, samples, 0, 10 ** 9)
+    assert cx[L.X_STATUS] == 0 and cx[L.X_SKIPPED] == 1 and cx[L.X_LUMPS] == 0
+    far = _free_mode(rod, n, 1)     # nothing near: taken
+    L.run(*far[:7], far[7], n, 0, 1, far[8], np.zeros((64, R.V_SIZE)), 0,
+          np.zeros((1, L.SAMPLE_COLUMNS)), 0, 10 ** 9)
+    assert far[8][L.X_SKIPPED] == 0 and far[8][L.X_LUMPS] == 1
+    # the run on: the end meets the block or the rock
+    k, events, n_ev, samples, n_smp = L.run(ep_t, ep_f, st_t, st_f, down, up, z, dt, n, k,
+                                            40 * n, cx, events, n_ev, samples, n_smp, 10 ** 9)
+    assert cx[L.X_STATUS] == 0 and n_ev > 0
+    kinds = {int(e) for e in events[:n_ev, R.V_KIND]}
+    assert (R.EV_CONTACT in kinds)
 
 
 def _free_mode(rod, n, mode, amp=1e-6, phase=0.3):

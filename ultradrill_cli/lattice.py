@@ -537,7 +537,7 @@ def _dip(g0, g1, c, lam, kap, h):
     ``(s, value)``, ``(-1, inf)`` if it has no inner minimum."""
     if not (abs(g0) < math.inf and abs(g1) < math.inf):
         return -1.0, math.inf      # a threshold at infinity: no crushing to find
-    if c != 0.0 and kap != 0.0:
+    if c != 0.0 and kap != 0.0 and lam * h > 0.0:
         return _dip2(g0, g1, c, lam, kap, h)
     d = g1 - g0
     if c != 0.0 and lam * h > 0.0:
@@ -1181,10 +1181,11 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         sp_f[i] = hi
     scale_w = abs(st_top[S_W]) + abs(st_top[S_MASS_X]) + abs(st_foot[S_W])
     slack = 1e-13 * scale_w + 1e-12 * (sp_t.max() + sp_f.max())
-    if cx[X_DECAY] < 1.0:
-        # the damped velocity is w times the undamped plus 1 - w times the rigid motion's,
-        # whose displacement bows from its chord by (f0 / M) dt^2 / 8
-        slack += 0.125 * abs(f0) / (z * n * dt) * dt * dt
+    # the rigid motion's displacement bows from its chord by (f0 / M) dt^2 / 8: the whole
+    # round trip's check puts the vibration's chord on a smooth trend, so the vibration's own
+    # bow (the total less the rigid motion's) is bounded by the margins and that; and the
+    # damped velocity is w times the undamped plus 1 - w times the rigid motion's
+    slack += 0.125 * abs(f0) / (z * n * dt) * dt * dt
     sp_t += slack
     sp_f += slack
     margin_t, margin_f = sp_t.max(), sp_f.max()
