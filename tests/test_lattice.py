@@ -117,6 +117,13 @@ def _brute_vibration(down, up, k, n, dt, n_top, n_foot):
     return total, mom, vib
 
 
+def _random_case(rng, n, dt):
+    """Random records, end forces and a step for the vibration's tests."""
+    down, up = _random_records(rng, n, dt)
+    n_top, n_foot = rng.normal(0.0, 400.0, 2)
+    return down, up, n_top, n_foot, int(rng.integers(n, 5 * n))
+
+
 def test_the_vibration_energy_is_the_rods_less_its_quasi_static_state():
     """``rod_vibration_energy`` (the waves less the quasi-static state's, :func:`L._reference`)
     against the rod's state itself, integrated exactly between the waves' breakpoints
@@ -127,9 +134,7 @@ def test_the_vibration_energy_is_the_rods_less_its_quasi_static_state():
     n, dt = 16, TAU / 16
     rng = np.random.default_rng(7)
     for case in range(7):
-        down, up = _random_records(rng, n, dt)
-        n_top, n_foot = rng.normal(0.0, 400.0, 2)
-        k = int(rng.integers(n, 5 * n))
+        down, up, n_top, n_foot, k = _random_case(rng, n, dt)
         if case == 0:       # rigid motion at 2 m/s down under 40 N: no vibration
             n_top = n_foot = 40.0
             down[:, 1:] = up[:, 1:] = 0.0
@@ -157,16 +162,14 @@ def test_the_vibration_energy_is_the_rods_less_its_quasi_static_state():
 
 
 def test_the_damping_scales_the_vibration_and_keeps_the_rest():
-    """One transit's material damping (:func:`L._damp`) on random records: the vibration
+    """One transit's material damping (:func:`L._deviation`) on random records: the vibration
     (about the quasi-static state) scaled by ``decay^2``, the momentum kept, the energy it
     reports taken the rod's own loss; the quasi-static state is left as it is.  And where the
-    ends are in the deviation (:func:`L._deviation_ends`), against the rod's state."""
+    ends are in the deviation, against the rod's state."""
     n, dt = 16, TAU / 16
     rng = np.random.default_rng(11)
     for case in range(5):
-        down, up = _random_records(rng, n, dt)
-        n_top, n_foot = rng.normal(0.0, 400.0, 2)
-        k = int(rng.integers(n, 5 * n))
+        down, up, n_top, n_foot, k = _random_case(rng, n, dt)
         decay = 0.9 if case < 4 else 1.0
         total0, mom0, vib0 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
         i_f, i_g = L.sent_integrals(down, up, k, n, dt)
@@ -174,12 +177,14 @@ def test_the_damping_scales_the_vibration_and_keeps_the_rest():
         xi, wts, f, g = _rod_state(down, up, k, n, dt)
         n_dev = f + g - (n_top + (n_foot - n_top) * xi / TAU)
         u0 = np.sum(n_dev * (TAU - xi) / TAU * wts) / Z
-        u_top, u_foot = L._deviation_ends(down, up, k, n, Z, dt, n_top, n_foot,
-                                          (i_f - i_g) / (n * dt))
+        vib, u_top, u_foot, _ = L._deviation(down, up, k, n, Z, dt, n_top, n_foot,
+                                              (i_f - i_g) / (n * dt), 1.0)
+        assert vib == pytest.approx(vib0, abs=1e-12 * total0)
         assert u_top == pytest.approx(u0, abs=1e-12 * np.sum(np.abs(f + g) * wts) / Z)
         assert u_foot == pytest.approx(u0 - np.sum(n_dev * wts) / Z,
                                        abs=1e-12 * np.sum(np.abs(f + g) * wts) / Z)
-        took = L._damp(down, up, k, n, Z, dt, n_top, n_foot, (i_f - i_g) / (n * dt), decay)
+        took = L._deviation(down, up, k, n, Z, dt, n_top, n_foot, (i_f - i_g) / (n * dt),
+                            decay)[3]
         total1, mom1, vib1 = _brute_vibration(down, up, k, n, dt, n_top, n_foot)
         assert mom1 == pytest.approx(mom0, abs=1e-12 * Z * TAU * 300)
         assert vib1 == pytest.approx(decay ** 2 * vib0, abs=1e-12 * total0), case
@@ -263,7 +268,8 @@ def test_a_transits_damping_that_would_put_an_end_on_the_block_or_rock_is_left_o
     n = 16
     ep_t, ep_f, st_t, st_f, down, up, z, dt, cx = _free_mode(rod, n, 1)
     i_f, i_g = L.sent_integrals(down, up, 0, n, dt)
-    u_top, u_foot = L._deviation_ends(down, up, 0, n, z, dt, 0.0, 0.0, (i_f - i_g) / (n * dt))
+    _, u_top, u_foot, _ = L._deviation(down, up, 0, n, z, dt, 0.0, 0.0, (i_f - i_g) / (n * dt),
+                                       1.0)
     decay = cx[L.X_DECAY]
     assert (decay - 1) * u_top < -5e-9 and (decay - 1) * u_foot > 5e-9   # towards each other
     if near == "block":

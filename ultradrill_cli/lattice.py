@@ -157,7 +157,7 @@ energy exactly."""
  X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED) = range(28)
 X_SIZE = 28
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
-once a transit (at the steps ``k = 0 mod n``, :func:`_damp`; 1: lossless); ``X_DAMPED`` the
+once a transit (at the steps ``k = 0 mod n``, :func:`_deviation`; 1: lossless); ``X_DAMPED`` the
 energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
 ``X_SKIPPED`` how often it was left out because moving the ends would have put one on the
 block or the rock."""
@@ -941,17 +941,28 @@ def _reference(is_down, age, n_top, n_foot, zv, tau):
 
 
 @njit
-def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
-    """The rod's vibration (J): the energy of its waves' deviation from the quasi-static state
-    (:func:`_reference`: the rigid-body motion ``v = P / M`` of the rod's momentum, the force
-    linear between the ends' forces ``n_top``, ``n_foot``), ``int (f'^2 + g'^2) / Z`` over
-    the rod: what the material damping acts on (:func:`_damp`).  In free flight (both ends
-    free) it is the energy of the free rod's modes."""
-    i_f, i_g = sent_integrals(down, up, k, n, dt)
-    zv = (i_f - i_g) / (n * dt)             # Z P / M, M = Z tau
+def _deviation(down, up, k, n, z, dt, n_top, n_foot, zv, decay):
+    """The rod's waves against the quasi-static state (:func:`_reference`; ``zv``: ``Z P / M``,
+    the rigid velocity times ``Z``), in one pass over the records in the rod:
+
+    * the vibration's energy, ``int (f'^2 + g'^2) / Z`` (J);
+    * where the ends are in it (m, down): the displacement of the deviation's field, taken with
+      no mean (the quasi-static state carries the centre of mass), at the top and at the foot,
+      ``u'(0) = int N' (L - x) dx / (L EA)``, ``u'(L) = u'(0) - int N' dx / EA``,
+      ``N' = f' + g'`` (each wave's share over its own records, exactly);
+    * with ``decay < 1``, the material damping over a transit taken at once: every deviation
+      scaled by ``decay``, in place; the energy the waves lost (J; else 0).
+
+    The scaling keeps the rod's momentum (the deviation carries none) and the quasi-static
+    state (a rigid motion is not slowed); in free flight it is the exact decay of every mode,
+    ``exp(-sigma t)``.  The ends, which are where the waves put them, are to be moved with it
+    (by the caller): each by ``(decay - 1)`` times its displacement in the deviation, so that
+    the rod's length stays what its strain says and its centre of mass does not move.
+    Returns ``(vibration energy, u'(0), u'(L), energy lost)``, all but the last from before the
+    scaling."""
     tau = n * dt
     m = n + 1
-    e = 0.0
+    vib, s0_sum, s1_sum, lost = 0.0, 0.0, 0.0, 0.0
     for jj in range(n):
         i = (k - n + jj) % m
         base = (n - jj) * dt                # the age of the row's start
@@ -961,79 +972,33 @@ def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
             for j in range(n_seg):
                 s0 = row[1 + 3 * j]
                 s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
-                a = row[2 + 3 * j] - _reference(is_down, base - s0, n_top, n_foot, zv, tau)
-                b = row[3 + 3 * j] - _reference(is_down, base - s1, n_top, n_foot, zv, tau)
-                e += _line_square(a, b, s1 - s0)
-    return e / z
-
-
-@njit
-def _deviation_ends(down, up, k, n, z, dt, n_top, n_foot, zv):
-    """Where the ends are in the vibration (m, down): the displacement of the rod's deviation
-    from the quasi-static state (:func:`_reference`) at the top and at the foot, the
-    deviation's displacement field taken with no mean (the quasi-static state carries the
-    centre of mass): ``u'(0) = int N' (L - x) dx / (L EA)``, ``u'(L) = u'(0) - int N' dx / EA``,
-    ``N' = f' + g'`` (each wave's share integrated over its own records, exactly); ``zv``
-    is ``Z P / M``, the rigid velocity times ``Z``."""
-    tau = n * dt
-    m = n + 1
-    s0_sum, s1_sum = 0.0, 0.0
-    for jj in range(n):
-        i = (k - n + jj) % m
-        base = (n - jj) * dt
-        for is_down in (True, False):
-            row = down[i] if is_down else up[i]
-            n_seg = int(row[W_N])
-            for j in range(n_seg):
-                s0 = row[1 + 3 * j]
-                s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
                 ln = s1 - s0
-                a = row[2 + 3 * j] - _reference(is_down, base - s0, n_top, n_foot, zv, tau)
-                b = row[3 + 3 * j] - _reference(is_down, base - s1, n_top, n_foot, zv, tau)
+                ra = _reference(is_down, base - s0, n_top, n_foot, zv, tau)
+                rb = _reference(is_down, base - s1, n_top, n_foot, zv, tau)
+                a, b = row[2 + 3 * j] - ra, row[3 + 3 * j] - rb
+                vib += _line_square(a, b, ln)
                 # the weight (L - x) / L: 1 - age / tau for the down wave, age / tau for the up
-                wa = (base - s0) / tau
-                wb = (base - s1) / tau
+                wa, wb = (base - s0) / tau, (base - s1) / tau
                 if is_down:
                     wa, wb = 1.0 - wa, 1.0 - wb
                 s0_sum += 0.5 * ln * (a + b)
-                # a line times a line: Simpson, exact
-                s1_sum += ln * (a * wa + (a + b) * (wa + wb) + b * wb) / 6.0
-    return s1_sum / z, (s1_sum - s0_sum) / z
+                s1_sum += ln * (a * wa + (a + b) * (wa + wb) + b * wb) / 6.0   # Simpson, exact
+                if decay < 1.0:
+                    lost += (_line_square(ra + a, rb + b, ln)
+                             - _line_square(ra + decay * a, rb + decay * b, ln))
+                    row[2 + 3 * j], row[3 + 3 * j] = ra + decay * a, rb + decay * b
+    return vib / z, s1_sum / z, (s1_sum - s0_sum) / z, lost / z
 
 
 @njit
-def _damp(down, up, k, n, z, dt, n_top, n_foot, zv, decay):
-    """The material damping over a transit, taken at once: every wave in the rod less the
-    quasi-static state's (:func:`_reference`) scaled by ``decay = exp(-sigma tau)``.  It keeps
-    the rod's momentum (the deviation carries none) and the quasi-static state (a rigid motion
-    is not slowed); in free flight it is the exact decay of every mode, ``exp(-sigma t)``.
-    The ends, which are where the waves put them, are to be moved with the vibration (by the
-    caller): each by ``(decay - 1)`` times its displacement in the deviation
-    (:func:`_deviation_ends`), so that the rod's length stays what its strain says and its
-    centre of mass does not move.  ``zv``: ``Z P / M``.  Returns the energy the waves lost
-    (J)."""
-    tau = n * dt
-    m = n + 1
-    before = 0.0
-    after = 0.0
-    for jj in range(n):
-        i = (k - n + jj) % m
-        base = (n - jj) * dt
-        for is_down in (True, False):
-            row = down[i] if is_down else up[i]
-            n_seg = int(row[W_N])
-            for j in range(n_seg):
-                s0 = row[1 + 3 * j]
-                s1 = row[1 + 3 * (j + 1)] if j + 1 < n_seg else dt
-                ra = _reference(is_down, base - s0, n_top, n_foot, zv, tau)
-                rb = _reference(is_down, base - s1, n_top, n_foot, zv, tau)
-                a, b = row[2 + 3 * j], row[3 + 3 * j]
-                before += _line_square(a, b, s1 - s0)
-                a = ra + decay * (a - ra)
-                b = rb + decay * (b - rb)
-                row[2 + 3 * j], row[3 + 3 * j] = a, b
-                after += _line_square(a, b, s1 - s0)
-    return (before - after) / z
+def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
+    """The rod's vibration (J): the energy of its waves' deviation from the quasi-static state
+    (:func:`_reference`: the rigid-body motion ``v = P / M`` of the rod's momentum, the force
+    linear between the ends' forces ``n_top``, ``n_foot``), ``int (f'^2 + g'^2) / Z`` over
+    the rod: what the material damping acts on (:func:`_deviation`).  In free flight (both
+    ends free) it is the energy of the free rod's modes."""
+    i_f, i_g = sent_integrals(down, up, k, n, dt)
+    return _deviation(down, up, k, n, z, dt, n_top, n_foot, (i_f - i_g) / (n * dt), 1.0)[0]
 
 
 @njit
@@ -1210,9 +1175,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # the rigid part: the rod's momentum P (the first n rows are the rod now) and ``f0``
     # accelerating it, v(x) = vbar + f0 x / M; each end's position is the rigid motion's
     # plus its displacement in the rod's modes about the quasi-static state, U, which the
-    # material damping scales by ``decay`` at each transit's start (:func:`_damp`):
+    # material damping scales by ``decay`` at each transit's start (:func:`_deviation`):
     # w U, w = decay^L, L the transits begun since k.  U starts at what the waves hold
-    # (:func:`_deviation_ends`) and moves by the undamped partial sums D of each end's steps
+    # (:func:`_deviation`) and moves by the undamped partial sums D of each end's steps
     # less the rigid motion's
     mass = z * n * dt
     p_rod = 0.0
@@ -1221,8 +1186,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     vbar = p_rod / mass
     quad = f0 / (2.0 * mass)
     decay = cx[X_DECAY]
-    u0_t, u0_f = (_deviation_ends(down, up, k, n, z, dt, f0, 0.0, p_rod / (n * dt))
-                  if decay < 1.0 else (0.0, 0.0))
+    u0_t, u0_f = 0.0, 0.0
+    if decay < 1.0:
+        _, u0_t, u0_f, _ = _deviation(down, up, k, n, z, dt, f0, 0.0, p_rod / (n * dt), 1.0)
     dev_t, dev_f = np.zeros(2 * n + 1), np.zeros(2 * n + 1)       # U - U(0), one round trip
     w_in = np.ones(2 * n + 1)               # decay^L after step i's start (w_in[2n] = dd)
     for i in range(2 * n):
@@ -1400,13 +1366,13 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     while k < k_end and done < budget:
         if (decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k and st_foot[S_PHASE] == PH_FREE
                 and (st_top[S_PHASE] == PH_FREE or st_top[S_PHASE] == PH_ON_HORN)):
-            # the material damping, once a transit, while both ends are free (:func:`_damp`),
+            # the material damping, once a transit, while both ends are free (:func:`_deviation`),
             # the ends moved with it, unless that would put the top on the block or the foot
             # on the rock (then left out: a lumped move is not a motion the events can follow);
             # the top force's work on the top's move is the damping's too
             i_f, i_g = sent_integrals(down, up, k, n, dt)
             zv = (i_f - i_g) / (n * dt)
-            u_top, u_foot = _deviation_ends(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv)
+            _, u_top, u_foot, _ = _deviation(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv, 1.0)
             d_top, d_foot = (decay - 1.0) * u_top, (decay - 1.0) * u_foot
             gap_foot = st_foot[S_SURFACE] + st_foot[S_DR] - st_foot[S_W] - d_foot
             if ep_foot[E_DAMP] > 0.0 and st_foot[S_RELAX_N] != 0.0:
@@ -1414,7 +1380,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     -(ep_foot[E_K2] / ep_foot[E_DAMP]) * (k * dt - st_foot[S_RELAX_T]))
             tiny = cx[X_TINY_W]
             if st_top[S_W] + d_top - st_top[S_MASS_X] > tiny and gap_foot > tiny:
-                lost = _damp(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv, decay)
+                lost = _deviation(down, up, k, n, z, dt, ep_top[E_F0], 0.0, zv, decay)[3]
                 st_top[S_W] += d_top
                 st_foot[S_W] += d_foot
                 cx[X_DAMPED] += lost + ep_top[E_F0] * d_top
@@ -1536,7 +1502,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     deviation from the quasi-static state (J, :func:`vibration_energy`), ``rod_length``, the
     foot's position less the top's plus the rod's compression ``int N dx / EA`` (m: its
     unstrained length, a constant but for rounding), ``rod_damping``, what the material
-    damping took (J, :func:`_damp`); counters ``steps``, ``quiet_steps``, ``quiets``,
+    damping took (J, :func:`_deviation`); counters ``steps``, ``quiet_steps``, ``quiets``,
     ``damping_lumps``).  Ends: a ``mass`` top in direct contact (or its block in flight, a vibrating
     horn and a free body), a ``rock`` foot.
     ``p.jump``: the free flights of stem and block are jumped (:func:`_flight_jump`; only
