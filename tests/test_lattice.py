@@ -895,6 +895,8 @@ def test_a_dip_inside_one_step_is_caught():
         if sm > 0:      # an inner minimum: the least on the step, with the ends
             assert 0 < sm < h and vm == pytest.approx(np.interp(sm, s, f), abs=1e-9)
             assert min(vm, g0, g1) == pytest.approx(f.min(), abs=1e-9)
+        elif c != 0 and kap != 0 and f.min() > 0:
+            pass        # both terms: an inner minimum above 0 need not be found (a bound)
         else:
             assert f[1:-1].min() >= min(g0, g1) - 1e-12       # least at an end
     h, v0 = TAU / 32, 1.0

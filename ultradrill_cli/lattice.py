@@ -565,8 +565,16 @@ def _dip2(g0, g1, c, lam, kap, h):
     ``phi`` the exponential less its chord.  ``g'' = c lam^2 exp(-lam s) + kap`` is monotone,
     so ``g'`` is monotone on each side of the one point where ``g''`` may change sign: each
     side holds at most one root of ``g'`` where it rises through 0 (a minimum), found by
-    bisection.  ``(s, value)`` of the least inner minimum, ``(-1, inf)`` if none."""
+    bisection.  ``(s, value)`` of the least inner minimum, ``(-1, inf)`` if none or if a
+    bound shows the function above 0 on the whole step (its callers look for dips below 0)."""
     if not (abs(g0) < math.inf and abs(g1) < math.inf) or not (h > 0.0 and lam > 0.0):
+        return -1.0, math.inf
+    # a lower bound first (the callers look for a dip below 0): the exponential less its
+    # chord lies in [-min(x^2/8, 1), 0], x = lam h, the parabola's term in [-kap h^2/8, 0]
+    x = lam * h
+    low = min(g0, g1) - (c * min(0.125 * x * x, 1.0) if c > 0.0 else 0.0) - (
+        0.125 * kap * h * h if kap > 0.0 else 0.0)
+    if low > 0.0:
         return -1.0, math.inf
     d = g1 - g0
     om = -math.expm1(-lam * h)
