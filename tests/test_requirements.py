@@ -166,11 +166,21 @@ def test_unit_from_name(figure, unit):
 def test_drill_figures_are_known_to_the_requirements():
     # every figure listed for the drill is in its JSON and resolves to it; figures it shares
     # with the impedance or impact solver (electrical_power_w, ...) resolve to those
-    out = udrill("drill", "--json", "--no-save")
-    summary = json.loads(out.stdout)
-    numeric = {k for k, v in summary.items() if isinstance(v, (int, float))
-               and not isinstance(v, bool)}
-    assert set(SOLVER_FIGURES["drill"]) <= numeric
+    from ultradrill_cli.requirements import ELASTIC_ONLY
+
+    def numeric(*sets):
+        out = udrill("drill", "--json", "--no-save", *[a for x in sets for a in ("--set", x)])
+        summary = json.loads(out.stdout)
+        return {k for k, v in summary.items() if isinstance(v, (int, float))
+                and not isinstance(v, bool)}
+
+    rigid = numeric()
+    assert set(SOLVER_FIGURES["drill"]) - ELASTIC_ONLY <= rigid
+    assert not ELASTIC_ONLY & rigid
+    # the elastic stem's drill holds them (a short run)
+    elastic = numeric("stem.model=elastic", "simulation.drill.duration=0.3 s",
+                      "simulation.drill.warmup=0.1 s")
+    assert ELASTIC_ONLY <= elastic
     for name in SOLVER_FIGURES["drill"]:
         assert parse(f"{name} > 0").solver == "drill"
 
@@ -209,3 +219,10 @@ def test_check_and_tune_refuse_a_paper_value_with_exit_2(tmp_path):
     assert r.returncode == 2 and not (tmp_path / "t.h5").exists()
     err = " ".join(r.stderr.split())
     assert "paper.resonance_hz" in err and "name the computed figure resonance_hz" in err
+
+
+def test_an_elastic_stems_figure_on_the_rigid_stem_fails_saying_so():
+    from ultradrill_cli.requirements import evaluate
+
+    (out,) = evaluate(["stem_damping_power_w <= 5 W"], {"rate_mm_min": 1.0})
+    assert not out.passed and "stem.model elastic" in out.message

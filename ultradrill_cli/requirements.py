@@ -72,8 +72,14 @@ SOLVER_FIGURES: dict[str, tuple[str, ...]] = {
         "peak_force_per_blow_n", "blow_frequency_hz", "threshold_force_n",
         "removed_per_blow_m", "specific_energy_j_m3", "blows", "blows_above_threshold",
         "counted_time_s",
+        # the elastic stem's (missing from the rigid stem's summary): the foot's radiation
+        # into the rock and the stem's material damping
+        "radiated_power_w", "stem_damping_power_w",
     ),
 }
+
+#: figures a solver's summary holds only on the elastic stem (``stem.model: elastic``)
+ELASTIC_ONLY: frozenset[str] = frozenset({"radiated_power_w", "stem_damping_power_w"})
 
 #: figures that a solver's summary holds besides its own ones in SOLVER_FIGURES (where another
 #: solver comes first in SOLVER_OF): the drill's electrical power is that of the loaded
@@ -271,8 +277,10 @@ def evaluate(reqs: Iterable[Requirement | str], figures: dict) -> list[Outcome]:
         v = figures.get(r.figure)
         unit = f" {r.unit}" if r.unit else ""
         if r.figure not in figures:
+            why = (" (a figure of the elastic stem: stem.model elastic)"
+                   if r.figure in ELASTIC_ONLY else "")
             out.append(Outcome(r, None, False, f"{r.figure} is missing from the "
-                                               f"{r.solver} summary"))
+                                               f"{r.solver} summary{why}"))
             continue
         if v is None or isinstance(v, bool) or not isinstance(v, (int, float)):
             what = "None (not computed)" if v is None else f"not a number ({v!r})"
