@@ -21,7 +21,9 @@ from _timing import best
 from ultradrill_cli import drilling
 from ultradrill_cli.config import load_config
 
-BASE = ["simulation.impact.body_free=false", "simulation.impact.sample_window=0.1 ms"]
+# the exact rod solver is lossless: the elastic stem undamped (a damped one takes the lattice)
+BASE = ["simulation.impact.body_free=false", "simulation.impact.sample_window=0.1 ms",
+        "stem.damping=none"]
 
 
 def _run(model: str, ms: float):
