@@ -889,7 +889,7 @@ def _end_step(where, ep, st, z, arr, t, h, q, q0, acc, cx, events, n_ev, n_samp,
     return code, n_ev
 
 
-@njit
+@njit(nrt=False)
 def _quiet(down, up, half):
     """The largest deviation of the waves in the rod from the static state (``f = g = half``:
     ``N = 2 half`` everywhere, ``v = 0``)."""
@@ -901,13 +901,13 @@ def _quiet(down, up, half):
     return dev
 
 
-@njit
+@njit(nrt=False)
 def _line_square(a, b, length):
     """``int_0^length`` of the square of the line from ``a`` to ``b``."""
     return length * (a * a + a * b + b * b) / 3.0
 
 
-@njit
+@njit(nrt=False)
 def rod_energy(down, up, k, n, z, dt):
     """The waves' energy (J, (M66)), ``int (f^2 + g^2) / Z`` over the last ``tau`` sent (the
     steps ``k - n .. k - 1``, each its two lines, exactly)."""
@@ -923,7 +923,7 @@ def rod_energy(down, up, k, n, z, dt):
     return e / z
 
 
-@njit
+@njit(nrt=False)
 def sent_integrals(down, up, k, n, dt):
     """``(int f, int g)`` over the last ``tau`` sent (the steps ``k - n .. k - 1``): the rod's
     momentum is their difference (N s, down), its mean force times ``tau`` their sum."""
@@ -948,7 +948,7 @@ def _reference(is_down, age, n_top, n_foot, zv, tau):
     return 0.5 * (n_foot + (n_top - n_foot) * u - zv)
 
 
-@njit
+@njit(nrt=False)
 def _deviation(down, up, k, n, z, dt, n_top, n_foot, zv, decay):
     """The rod's waves against the quasi-static state (:func:`_reference`; ``zv``: ``Z P / M``,
     the rigid velocity times ``Z``), in one pass over the records in the rod:
@@ -998,7 +998,7 @@ def _deviation(down, up, k, n, z, dt, n_top, n_foot, zv, decay):
     return vib / z, s1_sum / z, (s1_sum - s0_sum) / z, lost / z
 
 
-@njit
+@njit(nrt=False)
 def vibration_energy(down, up, k, n, z, dt, n_top, n_foot):
     """The rod's vibration (J): the energy of its waves' deviation from the quasi-static state
     (:func:`_reference`: the rigid-body motion ``v = P / M`` of the rod's momentum, the force
@@ -1030,7 +1030,7 @@ def _sample(samples, n_smp, t, st_top, st_foot):
     return samples, n_smp + 1
 
 
-@njit
+@njit(nrt=False)
 def _static(down, up, half, dt):
     for i in range(down.shape[0]):
         for w in (down, up):
@@ -1038,7 +1038,7 @@ def _static(down, up, half, dt):
             w[i, W_N], w[i, 1], w[i, 2], w[i, 3] = 1.0, 0.0, half, half
 
 
-@njit
+@njit(nrt=False)
 def _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, half, cx):
     """The quiet rod set to its static state exactly; returns the energy this removed (J)."""
     k2, f0 = ep_foot[E_K2], ep_top[E_F0]
@@ -1069,7 +1069,7 @@ def _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, half, cx):
     return before - after
 
 
-@njit
+@njit(nrt=False)
 def _row_integral(row, dt):
     """``int`` over its step of a step's wave (its two lines)."""
     n_seg = int(row[W_N])
@@ -1116,8 +1116,19 @@ def _quad_min(a, b, c, xa, xb):
     return lo
 
 
-@njit
-def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end, cx):
+@njit(nrt=False)
+def _extreme(a, sign):
+    """The largest of ``sign`` times the entries of ``a`` (1-D): its max with ``sign`` 1,
+    minus its min with ``sign`` -1."""
+    best = sign * a[0]
+    for i in range(1, a.shape[0]):
+        best = max(best, sign * a[i])
+    return best
+
+
+@njit(nrt=False)
+def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end, cx, work,
+                 old_d, old_u, last):
     """Both ends free (the stem in flight, the block too): the waves reflect whole, so what
     each end sends repeats every round trip ``T = 2 n dt`` but for ``+-f0`` (the top's force
     accelerating the stem): ``down[j + 2n] = down[j] + f0``, ``up[j + 2n] = up[j] - f0``.
@@ -1126,7 +1137,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     its parabola), the foot touch the rock (the foot's band against the surface) or the block
     reach the horn's band (``|u| <= A`` about the body's parabola) is bounded by quadratics;
     the whole round trips before it are jumped exactly, and the steps of the last one before
-    the first step in which an event could happen.  Returns the steps jumped (0: none)."""
+    the first step in which an event could happen.  Returns the steps jumped (0: none).
+    ``work`` (at least 7 rows of ``2 n + 1``), ``old_d``, ``old_u`` (the records' shape) and
+    ``last`` (a record) are scratch space: nothing is allocated here."""
     m = n + 1
     f0 = ep_top[E_F0]
     # within a step a position leaves the straight line between its step ends by at most
@@ -1138,22 +1151,20 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # displacement bows below (the top, against the block) or above (the foot, against the
     # rock) its chord over the step (:func:`_bow_range`), the block's parabola its chord by
     # |g| dt^2 / 8, and a rounding allowance
-    sp_t, sp_f = np.empty(2 * n), np.empty(2 * n)
+    sp_t, sp_f = work[0, :2 * n], work[1, :2 * n]
     g_dt2 = 0.125 * abs(ep_top[E_GRAV]) * dt * dt
-    for i in range(2 * n):
+    for i in range(n):
         # the top's velocity (f0 - 2 a) / Z, a what arrives: the foot's wave, which after the
         # first transit is what the free foot sends, -(the top's own wave); the foot's 2 d / Z,
-        # d the top's wave, after the first transit f0 - (the foot's own)
-        if i < n:
-            lo, _ = _bow_range(up[(k - n + i) % m], -2.0 / z, dt)
-            _, hi = _bow_range(down[(k - n + i) % m], 2.0 / z, dt)
-        else:
-            lo, _ = _bow_range(down[(k + i - 2 * n) % m], 2.0 / z, dt)
-            _, hi = _bow_range(up[(k + i - 2 * n) % m], -2.0 / z, dt)
-        sp_t[i] = -lo + g_dt2
-        sp_f[i] = hi
+        # d the top's wave, after the first transit f0 - (the foot's own).  So each of the n
+        # rows in the rod serves twice: step i and step i + n of the round trip
+        r = (k - n + i) % m
+        lo_u, hi_u = _bow_range(up[r], -2.0 / z, dt)
+        lo_d, hi_d = _bow_range(down[r], 2.0 / z, dt)
+        sp_t[i], sp_f[i] = -lo_u + g_dt2, hi_d
+        sp_t[i + n], sp_f[i + n] = -lo_d + g_dt2, hi_u
     scale_w = abs(st_top[S_W]) + abs(st_top[S_MASS_X]) + abs(st_foot[S_W])
-    slack = 1e-13 * scale_w + 1e-12 * (sp_t.max() + sp_f.max())
+    slack = 1e-13 * scale_w + 1e-12 * (_extreme(sp_t, 1.0) + _extreme(sp_f, 1.0))
     # the rigid motion's displacement bows from its chord by (f0 / M) dt^2 / 8: the whole
     # round trip's check puts the vibration's chord on a smooth trend, so the vibration's own
     # bow (the total less the rigid motion's) is bounded by the margins and that; and the
@@ -1161,7 +1172,7 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     slack += 0.125 * abs(f0) / (z * n * dt) * dt * dt
     sp_t += slack
     sp_f += slack
-    margin_t, margin_f = sp_t.max(), sp_f.max()
+    margin_t, margin_f = _extreme(sp_t, 1.0), _extreme(sp_f, 1.0)
     g = ep_top[E_GRAV]
     x0, v0 = st_top[S_MASS_X], st_top[S_MASS_V]
     tol = cx[X_TINY_W]
@@ -1170,16 +1181,15 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
         return 0        # the first step's start: too close already
     # each end's displacement over each step of the next round trip: what arrives is in the
     # records for the first n steps, and what the other end sends meanwhile after that
-    step_t, step_f = np.empty(2 * n), np.empty(2 * n)
-    for i in range(2 * n):
-        if i < n:
-            ia = _row_integral(up[(k - n + i) % m], dt)
-            idd = _row_integral(down[(k - n + i) % m], dt)
-        else:
-            ia = -_row_integral(down[(k + i - 2 * n) % m], dt)
-            idd = f0 * dt - _row_integral(up[(k + i - 2 * n) % m], dt)
-        step_t[i] = (f0 * dt - 2.0 * ia) / z
-        step_f[i] = 2.0 * idd / z
+    step_t, step_f = work[2, :2 * n], work[3, :2 * n]
+    p_rod = 0.0     # the rod's momentum (N s, down)
+    for i in range(n):
+        r = (k - n + i) % m
+        i_up, i_down = _row_integral(up[r], dt), _row_integral(down[r], dt)
+        step_t[i], step_f[i] = (f0 * dt - 2.0 * i_up) / z, 2.0 * i_down / z
+        step_t[i + n] = (f0 * dt + 2.0 * i_down) / z
+        step_f[i + n] = 2.0 * (f0 * dt - i_up) / z
+        p_rod += i_down - i_up
     # the rigid part: the rod's momentum P (the first n rows are the rod now) and ``f0``
     # accelerating it, v(x) = vbar + f0 x / M; each end's position is the rigid motion's
     # plus its displacement in the rod's modes about the quasi-static state, U, which the
@@ -1188,17 +1198,15 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # (:func:`_deviation`) and moves by the undamped partial sums D of each end's steps
     # less the rigid motion's
     mass = z * n * dt
-    p_rod = 0.0
-    for i in range(n):
-        p_rod += _row_integral(down[(k - n + i) % m], dt) - _row_integral(up[(k - n + i) % m], dt)
     vbar = p_rod / mass
     quad = f0 / (2.0 * mass)
     decay = cx[X_DECAY]
     u0_t, u0_f = 0.0, 0.0
     if decay < 1.0:
         _, u0_t, u0_f, _ = _deviation(down, up, k, n, z, dt, f0, 0.0, p_rod / (n * dt), 1.0)
-    dev_t, dev_f = np.zeros(2 * n + 1), np.zeros(2 * n + 1)       # U - U(0), one round trip
-    w_in = np.ones(2 * n + 1)               # decay^L after step i's start (w_in[2n] = dd)
+    dev_t, dev_f = work[4, :2 * n + 1], work[5, :2 * n + 1]      # U - U(0), one round trip
+    w_in = work[6, :2 * n + 1]              # decay^L after step i's start (w_in[2n] = dd)
+    dev_t[0], dev_f[0], w_in[0] = 0.0, 0.0, 1.0
     for i in range(2 * n):
         rigid = vbar * dt + 2.0 * quad * dt * dt * (i + 0.5)
         dev_t[i + 1] = dev_t[i] + step_t[i] - rigid
@@ -1208,8 +1216,8 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # modes' net displacement over a round trip, 0 but for rounding)
     max_trips = (k_end - k) // (2 * n)
     per_t, per_f = dev_t[2 * n], dev_f[2 * n]
-    lo_u = u0_t + dev_t.min() - abs(per_t) * (max_trips + 1)
-    hi_u = u0_f + dev_f.max() + abs(per_f) * (max_trips + 1)
+    lo_u = u0_t - _extreme(dev_t, -1.0) - abs(per_t) * (max_trips + 1)
+    hi_u = u0_f + _extreme(dev_f, 1.0) + abs(per_f) * (max_trips + 1)
     dd = decay * decay                      # a round trip: two transits
     lin_t = lin_f = vbar
     horn = not math.isinf(ep_top[E_HORN])
@@ -1285,7 +1293,9 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # the rows k + shift - n .. k + shift - 1 from the rows k - n .. k - 1 (:func:`_moved`),
     # their deviation from the quasi-static state's (sent at t: the top's (f0 + Z v(t)) / 2,
     # the foot's -Z v(t) / 2) damped by big_w
-    old_d, old_u = down.copy(), up.copy()
+    for i in range(m):
+        for j in range(W_SIZE):
+            old_d[i, j], old_u[i, j] = down[i, j], up[i, j]
     for o in range(shift, shift + n):
         dst = (k - n + o) % m
         _moved(old_d, old_u, k, n, o, f0, True, down[dst])
@@ -1304,7 +1314,6 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     # damped by w_(shift - 1) = big_w)
     x = shift * dt
     v_sent = vbar + 2.0 * quad * (x - n * dt)
-    last = np.empty(W_SIZE)
     _moved(old_d, old_u, k, n, shift - 1, f0, False, last)
     a_end = last[3 + 3 * (int(last[W_N]) - 1)]
     a_end = -0.5 * z * v_sent + big_w * (a_end + 0.5 * z * v_sent)
@@ -1334,7 +1343,7 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     return shift
 
 
-@njit
+@njit(nrt=False)
 def _moved(old_d, old_u, k, n, o, f0, is_down, out):
     """The row sent at step ``k - n + o`` of a free flight (both ends free from step ``k - n``
     on), into ``out``, from the rows ``k - n .. k - 1`` (``old_d``, ``old_u``): the free top
@@ -1349,10 +1358,43 @@ def _moved(old_d, old_u, k, n, o, f0, is_down, out):
         src = old_u[(k - 2 * n + p) % m] if is_down else old_d[(k - 2 * n + p) % m]
         sign, base = -1.0, (f0 if is_down else 0.0)
     shift = q * f0 if is_down else -q * f0
-    out[:] = src
+    for j in range(src.shape[0]):
+        out[j] = src[j]
     for j in range(int(src[W_N])):
         out[2 + 3 * j] = base + sign * src[2 + 3 * j] + shift
         out[3 + 3 * j] = base + sign * src[3 + 3 * j] + shift
+
+
+@njit(nrt=False)
+def _step_ends(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k, q, q0, acc, cx, events,
+               n_ev, dep_top, dep_foot):
+    """Step ``k`` of both ends (the top, then the foot, each on what arrives from the other),
+    their sent waves stored as step ``k``'s records: ``(code, n_ev)``.  ``events`` has room
+    for ``2 STEP_EVENTS`` more rows.  Compiled without reference counting, as everything a
+    step calls: the kernel's loop allocates nothing per step."""
+    m = n + 1
+    t = k * dt
+    arrive = (k - n) % m
+    cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
+    code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0, acc, cx,
+                           events, n_ev, 1, dep_top)
+    if code != LAT_OK:
+        return code, n_ev
+    n_top = n_ev
+    cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
+    code, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q, q0, acc,
+                           cx, events, n_ev, 1, dep_foot)
+    for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
+        events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]
+        events[i, V_TOP_MASS_V] = st_top[S_MASS_V]
+        events[i, V_TOP_MASS_X] = st_top[S_MASS_X]
+        events[i, V_BODY_X], events[i, V_BODY_V] = st_top[S_BODY_X], st_top[S_BODY_V]
+    if code != LAT_OK:
+        return code, n_ev
+    row = k % m
+    for j in range(W_SIZE):
+        down[row, j], up[row, j] = dep_top[j], dep_foot[j]
+    return code, n_ev
 
 
 @njit
@@ -1364,7 +1406,8 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
     q, q0, acc = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(A_SIZE)
     saved = np.zeros(st_top.shape[0])
     dep_top, dep_foot, still = np.zeros(W_SIZE), np.zeros(W_SIZE), np.zeros(W_SIZE)
-    m = n + 1
+    work, last = np.zeros((7, 2 * n + 1)), np.zeros(W_SIZE)   # the jump's scratch space
+    old_d, old_u = np.zeros_like(down), np.zeros_like(up)
     every = int(cx[X_SAMPLE_EVERY])
     k = k0
     done = 0
@@ -1446,7 +1489,7 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
             check_jump = n // 4
             cx[X_ATTEMPTS] += 1.0
             jumped = _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt,
-                                  k_end, cx)
+                                  k_end, cx, work, old_d, old_u, last)
             if jumped > 0:
                 k += jumped
                 done += 1
@@ -1454,29 +1497,13 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                 continue
         check_jump -= 1
         check -= 1
-        t = k * dt
-        events = _reserve(events, n_ev + 2 * STEP_EVENTS)
-        cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
-        arrive = (k - n) % m
-        code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, up[arrive], t, dt, q, q0,
-                                       acc, cx, events, n_ev, 1, dep_top)
+        if n_ev + 2 * STEP_EVENTS > events.shape[0]:
+            events = _reserve(events, n_ev + 2 * STEP_EVENTS)
+        code, n_ev = _step_ends(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k, q, q0,
+                                acc, cx, events, n_ev, dep_top, dep_foot)
         if code != LAT_OK:
             cx[X_STATUS] = code
             return k, events, n_ev, samples, n_smp
-        n_top = n_ev
-        cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
-        code, n_ev = _end_step(WHERE_FOOT, ep_foot, st_foot, z, down[arrive], t, dt, q,
-                                       q0, acc, cx, events, n_ev, 1, dep_foot)
-        for i in range(n_top, n_ev):    # the top's state at a foot event: at the step's end
-            events[i, V_TOP_W], events[i, V_TOP_VEL] = st_top[S_W], st_top[S_VEL]
-            events[i, V_TOP_MASS_V] = st_top[S_MASS_V]
-            events[i, V_TOP_MASS_X] = st_top[S_MASS_X]
-            events[i, V_BODY_X], events[i, V_BODY_V] = st_top[S_BODY_X], st_top[S_BODY_V]
-        if code != LAT_OK:
-            cx[X_STATUS] = code
-            return k, events, n_ev, samples, n_smp
-        down[k % m, :] = dep_top
-        up[k % m, :] = dep_foot
         k += 1
         done += 1
         cx[X_STEPS] += 1.0
