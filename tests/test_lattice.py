@@ -535,7 +535,8 @@ def test_the_pinched_phase_keeps_the_run_going():
 
     from ultradrill_cli import elastic_impact
 
-    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=200 ms",
+    # pinches are rare (a few to tens a second, chaotic): a second of the chain has some
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=1 s",
                              "simulation.impact.body_free=false", "stem.damping=none"])[0]
     params = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0)
     errs, pinches = {}, 0
@@ -830,6 +831,54 @@ def test_a_release_dipping_inside_one_step_is_caught():
     r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
     assert kind == R.EV_RELEASE and cx[L.X_DIPS] == 1
     assert r == pytest.approx(root, rel=1e-9)
+
+
+def test_the_root_search_finds_the_bisections_root_in_fewer_evaluations():
+    """An event's instant (:func:`lattice._root`, the safeguarded regula falsi) is the plain
+    bisection's to the last float: the foot's force on a rock's unloading line (a line plus
+    an exponential) falling through 0 inside a step, 200 random cases, against bisection
+    run to adjacent floats on the same closed form, in less than half the bisection's
+    evaluations (about 55 to the last float: 17 on average, Illinois's closing to the last
+    float taking most of them)."""
+    rng = np.random.default_rng(7)
+    h = TAU / 8
+    k2 = 3.56e9
+    foot = R.Foot(kind="rock", k1=4e7, k2=k2, threshold=1e9, removal=True, damping=315.0)
+    ep = R._end_params(None, foot)
+    q, q0 = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE)
+    evals, halvings = [], []
+    for _ in range(200):
+        st = np.zeros(R.S_SIZE)
+        n0 = rng.uniform(10.0, 3000.0)
+        st[R.S_PHASE], st[R.S_DMAX], st[R.S_W] = R.PH_K2, 1e-3, n0 / k2
+        d0, d1 = rng.uniform(-3000.0, -0.1 * n0), rng.uniform(-500.0, 500.0) / h
+
+        def force(s, st=st, d0=d0, d1=d1):
+            L._foot_at(ep, st, Z, d0, d1, s, 0.0, q)
+            return q[L.Q_N]
+
+        if not (force(0.0) > 0.0 and force(h) < 0.0):
+            continue
+        cx = np.zeros(L.X_SIZE)
+        L._foot_at(ep, st, Z, d0, d1, 0.0, 0.0, q0)
+        r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+        a, b = 0.0, h           # bisection to adjacent floats, the first crossing below -tiny
+        n_half = 0
+        while True:
+            mid = 0.5 * (a + b)
+            if mid <= a or mid >= b:
+                break
+            n_half += 1
+            if force(mid) < -1e-30:
+                b = mid
+            else:
+                a = mid
+        assert kind == R.EV_RELEASE
+        assert r == b
+        evals.append(cx[L.X_ROOT_EVALS])
+        halvings.append(n_half)
+    assert len(evals) > 100
+    assert np.mean(evals) < 0.5 * np.mean(halvings) and max(evals) < 4 * L.BISECTIONS
 
 
 def test_how_far_a_steps_displacement_bows_from_its_chord():

@@ -154,13 +154,14 @@ energy exactly."""
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
- X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED) = range(28)
-X_SIZE = 28
+ X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS) = range(29)
+X_SIZE = 29
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
 once a transit (at the steps ``k = 0 mod n``, :func:`_deviation`; 1: lossless); ``X_DAMPED`` the
 energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
 ``X_SKIPPED`` how often it was left out because moving the ends would have put one on the
-block or the rock."""
+block or the rock; ``X_ROOT_EVALS`` the event functions' evaluations in the events' root
+searches (:func:`_root`)."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -620,6 +621,7 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
     caught (counted in ``cx[X_DIPS]``); the others' dips between samples are missed (not
     certified, as the rod solver's)."""
     lo = 0.0
+    g_lo = (q0[Q_G0], q0[Q_G1])         # the functions at lo: not below their tolerance
     for j in range(1, n_samp + 1):
         s = h * j / n_samp
         k0, k1 = _at(where, ep, st, z, a0, a1, s, t0, q)
@@ -662,20 +664,56 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
                 ke = k0 if e == 0 else k1
                 tiny = _tiny(ke, tiny_f, tiny_w)
                 a, b = lo, (hi0 if e == 0 else hi1)
-                for _ in range(BISECTIONS):
-                    mid = 0.5 * (a + b)
-                    if mid <= a or mid >= b:
-                        break
-                    _at(where, ep, st, z, a0, a1, mid, t0, q)
-                    if q[Q_G0 + e] < -tiny:
-                        b = mid
-                    else:
-                        a = mid
+                if b == s:
+                    fb = (v0 if e == 0 else v1) + tiny
+                else:                           # a dip's least point
+                    _at(where, ep, st, z, a0, a1, b, t0, q)
+                    fb = q[Q_G0 + e] + tiny
+                b, it = _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b,
+                              g_lo[e] + tiny, fb)
+                cx[X_ROOT_EVALS] += it
                 if best < 0.0 or b < best:
                     best, kind = b, ke
             return best, kind
         lo = s
+        g_lo = (v0, v1)
     return -1.0, -1
+
+
+@njit(nrt=False)
+def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b, fa, fb):
+    """The first crossing of event function ``e`` below ``-tiny`` in ``[a, b]``, given the
+    bracket (not below at ``a``, below at ``b``; ``fa``, ``fb`` the function plus ``tiny``
+    there): ``(b, evaluations)``, ``b`` the bracket's end once it holds no float between its
+    ends (or after :data:`BISECTIONS` halvings' worth of evaluations).  Safeguarded regula
+    falsi (Illinois: the end kept twice has its value halved), with a bisection every fourth
+    step and wherever the secant point falls outside the bracket: the bracket halves at least
+    every four evaluations, and on a smooth crossing it closes in a few.  The side of each
+    point is decided by the event's own test (below ``-tiny``), as a plain bisection's."""
+    side = 0
+    it = 0
+    while it < 4 * BISECTIONS:
+        mid = 0.5 * (a + b)
+        if mid <= a or mid >= b:
+            break
+        if it % 4 != 3 and fa > 0.0 and fb < 0.0:
+            sec = a + (b - a) * (fa / (fa - fb))
+            if a < sec < b:
+                mid = sec
+        it += 1
+        _at(where, ep, st, z, a0, a1, mid, t0, q)
+        g = q[Q_G0 + e]
+        if g < -tiny:
+            b, fb = mid, g + tiny
+            if side < 0:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = mid, g + tiny
+            if side > 0:
+                fb *= 0.5
+            side = 1
+    return b, it
 
 
 @njit(nrt=False)
@@ -1663,7 +1701,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     steps_on_top=int(cx[X_ON_TOP]), steps_on_horn=int(cx[X_ON_HORN]),
                     jump_attempts=int(cx[X_ATTEMPTS]), dips=int(cx[X_DIPS]),
                     damping_lumps=int(cx[X_LUMPS]), damping_skipped=int(cx[X_SKIPPED]),
-                    split_overflows=int(cx[X_OVERFLOW]),
+                    split_overflows=int(cx[X_OVERFLOW]), root_evals=int(cx[X_ROOT_EVALS]),
                     windows=int(k // cells), cells=cells, dt=dt)
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
