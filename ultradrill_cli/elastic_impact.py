@@ -204,14 +204,9 @@ class ElasticImpactResult(EventTable):
         landing = self.kind == "stem"
         leaving = self.kind == "release"
         round_trip = 2 * self.figures["stem_transit_time_s"]
-        last = -math.inf
-        out = np.zeros(len(self.t), bool)
-        for i in np.flatnonzero(landing | leaving):
-            if leaving[i]:
-                last = self.t[i]
-            else:
-                out[i] = self.t[i] - last >= round_trip
-        return out
+        # the last leaving at or before each event (at a landing: before it)
+        last = np.maximum.accumulate(np.where(leaving, self.t, -math.inf))
+        return landing & (self.t - last >= round_trip)
 
     @property
     def blow_ends(self) -> np.ndarray:
@@ -290,8 +285,12 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
         res = R.solve(params, progress=report)
     wall = time.perf_counter() - wall
     rows = res.event_rows
-    kinds = np.array([KINDS[(w, k)] for w, k in zip(res.event_where, res.event_kind)],
-                     dtype=object)
+    # KINDS by the rod solver's codes, [where, kind] (None: a pair it never makes)
+    table = np.array([[KINDS.get((where, name)) for name in R.EVENT_NAMES]
+                      for where in ("top", "foot")], dtype=object)
+    kinds = table[rows[:, R.V_WHERE].astype(np.intp), rows[:, R.V_KIND].astype(np.intp)]
+    if np.any(kinds == None):  # noqa: E711 (elementwise on an object array)
+        raise ValueError("elastic_impact: an event the free mass has no kind for")
     top = res.event_where == "top"
     t = rows[:, R.V_T] + t0
     # the top's state at every event (at a foot event, from the top's pieces at its time)

@@ -253,6 +253,20 @@ def _inner_max(f0, f1, c, lam, r):
 
 
 @njit(nrt=False)
+def _face_gap(ep, st, s, t, x):
+    """The block at ``x`` against the horn's face, as an event function: the gap itself where
+    the block is within the face's band (the face's rest position moved with the body, less
+    its amplitude), else the gap to the band, a lower bound on it that is positive.  An
+    event test (below ``-tiny``) is then the gap's own, and a chord's bound on a dip holds for
+    the gap too (it lies above those values); the face's cosine is only computed where the
+    block could meet it."""
+    band = x - (ep[E_HORN] + _body(ep, st, s, t)[0] + ep[E_HAMP])
+    if band > 0.0:
+        return band
+    return x - _horn_face(ep, st, s, t)
+
+
+@njit(nrt=False)
 def _top_at(ep, st, z, a0, a1, s, t0, q):
     """The top at local time ``s`` of a stretch starting at ``t0`` in state ``st``, the wave
     arriving from below ``a0 + a1 s``; returns the kinds of its two event functions (-1:
@@ -282,7 +296,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
         k0 = EV_SEPARATION
         if not math.isinf(ep[E_HORN]):
             # the horn striking the block on the top (eq. 11 on the block, the top follows)
-            q[Q_G1] = x - _horn_face(ep, st, s, t)
+            q[Q_G1] = _face_gap(ep, st, s, t, x)
             k1 = EV_HORN
             # |x''| <= |p1| + lam |cv| (x' = v), the face's |b''| + A w^2
             q[Q_SHAPE] = 5.0
@@ -312,7 +326,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
     q[Q_SHAPE], q[Q_C0], q[Q_K0] = 1.0, 0.0, -2.0 * a1 / z - g     # the landing: a parabola
     k0 = EV_CONTACT
     if not math.isinf(ep[E_HORN]):
-        q[Q_G1] = q[Q_MX] - _horn_face(ep, st, s, t)
+        q[Q_G1] = _face_gap(ep, st, s, t, q[Q_MX])
         k1 = EV_HORN
         q[Q_SHAPE], q[Q_M1] = 5.0, abs(g) + _face_curvature(ep)
     return k0, k1
@@ -1706,8 +1720,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
         event_t=ev[:, R.V_T].copy(),
-        event_where=np.array([("top", "foot")[int(w)] for w in ev[:, R.V_WHERE]], dtype=object),
-        event_kind=np.array([R.EVENT_NAMES[int(kk)] for kk in ev[:, R.V_KIND]], dtype=object),
+        event_where=np.array(("top", "foot"), dtype=object)[ev[:, R.V_WHERE].astype(np.intp)],
+        event_kind=np.array(R.EVENT_NAMES, dtype=object)[ev[:, R.V_KIND].astype(np.intp)],
         event_value=ev[:, R.V_VALUE].copy(), event_rows=ev,
         t_win=np.array(t_win), ledger={kk: np.array(v) for kk, v in ledger.items()},
         top_pieces=empty, foot_pieces=empty, samples=sample_dict, counters=counters)
