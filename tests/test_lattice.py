@@ -391,6 +391,17 @@ def test_saint_venant_until_the_first_reflection():
     assert np.max(np.abs(force[early] - exact)) < 1e-10 * Z * 6.0
 
 
+def test_samples_finer_than_a_step_come_at_every_step():
+    """A sample spacing below half a step (the elastic stem's default, ``tau / 16``, on a
+    lattice of 8 cells) samples at every step's end; it used to round to no samples."""
+    cells = 8
+    p = blow(transits=3, sample_dt=TAU / 16)
+    res = L.solve(p, cells=cells, quiet=0.0)
+    t = res.samples["t"]
+    assert len(t) >= 3 * cells - 1
+    np.testing.assert_allclose(np.diff(t), TAU / cells, rtol=1e-9)
+
+
 def test_a_blow_converges_to_the_exact_solver_at_second_order():
     """One blow on granite's law (crushing, removal, the foot radiating): the block's rebound
     and separation, the rock's peak force, the release and the depth removed converge to the

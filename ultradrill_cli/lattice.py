@@ -1624,8 +1624,9 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     cx[X_JUMP] = 1.0 if p.jump else 0.0
     cx[X_DECAY] = math.exp(-rod.damping_rate * tau)
     cx[X_LUMPED] = -1.0
-    every = int(round(p.sample_dt / dt)) if p.sample_dt > 0 else 0
-    cx[X_SAMPLE_EVERY] = max(every, 1) if p.sample_dt > 0 else 0
+    # samples at step ends, every `every` steps (every step when sample_dt is below a step)
+    every = max(1, int(round(p.sample_dt / dt))) if p.sample_dt > 0 else 0
+    cx[X_SAMPLE_EVERY] = every
     cx[X_SAMPLE_UNTIL] = p.sample_until
     ep_top, ep_foot = R._end_params(top, None), R._end_params(None, foot)
     top_st, foot_st = np.zeros(R.S_SIZE), np.zeros(R.S_SIZE)
