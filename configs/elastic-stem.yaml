@@ -2,9 +2,8 @@
 # a 1-D steel rod carrying stress waves, on the characteristic lattice in `udrill drill`.
 # The drill's constants (calibration:) are those of `udrill drill configs/elastic-stem.yaml
 # --rock all --calibrate`, fitted on this chain with the frozen rock data, 2 constants
-# (docs/calibration.md, "The elastic stem"). The fit runs the chain some thousands of times,
-# so its counted window is 8 s (1 s warm-up) and its scan of the threshold factor steps by 1;
-# the rigid chain's fit uses 16 s and steps of 0.5.
+# (docs/calibration.md, "The elastic stem"), with the rigid chain's protocol: 16 s counted
+# after 2 s, the threshold factor scanned in steps of 0.5.
 extends: prototype
 name: elastic-stem
 description: the prototype, its stem an elastic rod (the lattice), constants fitted on it
@@ -14,34 +13,29 @@ stem:
 simulation:
   impact:
     stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
-  drill:
-    duration: 8 s
-    warmup: 1 s
-    fit_beta_step: 1.0
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-16, session 11: the lattice at 32 cells, conservative records, the foot's
-# retouch, dips inside a step caught, the jump's exact margins, the stem's material damping;
-# about 2.5 min on 2 cores)
+# (2026-12-17, session 12: the lattice at its default 8 cells, the horn's gap by its band;
+# 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 107481.71672858957
+  crushing_factor: 107143.07674939233
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 132903.59881620508
+      crushing_factor: 131994.3246632029
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 124490.4913238544
+      crushing_factor: 121721.32336721953
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 47277.00879219662
+      crushing_factor: 47376.25699874405
     marble:
       threshold_factor: 1.0
-      crushing_factor: 82799.35046441955
+      crushing_factor: 82192.82867104058
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 111695.71643059906
+      crushing_factor: 109959.90160017142
     granite:
       threshold_factor: 1.0
-      crushing_factor: 87418.34088941438
-  data_key: b0f76cbd68c16c81
+      crushing_factor: 86882.20124919336
+  data_key: a045fd9de9bd40d8

@@ -526,7 +526,8 @@ def test_cli_runs_the_lattice_and_refuses_what_it_does_not_take(tmp_path):
     with h5py.File(out) as h:
         g = h["impact"]                     # summary figures: units in their names
         assert g.attrs["stem_solver"] == "lattice"
-        assert g.attrs["lattice_step_s"] == pytest.approx(TAU / 32, rel=0.05)
+        assert g.attrs["stem_cells"] == 8           # the default
+        assert g.attrs["lattice_step_s"] == pytest.approx(TAU / 8, rel=0.05)
         assert g.attrs["lattice_steps"] > 0 and "quiet_removed_j" in g.attrs
         assert g["rock_force"].attrs["units"] == "N"
     bad = runner.invoke(app, ["impact", "--set", "stem.model=elastic", "--set",
@@ -625,6 +626,32 @@ def test_the_elastic_stems_stored_calibration_is_a_fit_of_the_library_data():
     cfgs = [drilling._with_rock(cfg, r) for r in drilling.all_rocks()]
     assert cfg.calibration.data_key == drilling.data_key(cfgs)
     assert set(cfg.calibration.leave_one_out) == {c.rock.name for c in cfgs}
+
+
+def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
+    """The lattice's default resolution (8 cells) against a fine one (64) where it matters,
+    the drill rates: ``configs/elastic-stem.yaml`` on the six library rocks, each rate within
+    4 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
+    and the six together consistent with no bias (the sum of the squared normalised
+    differences below the chi-square's 99.9th percentile for 6, 22.5).  At 4 cells granite's
+    rate is 10 % high, outside its errors: the resolution is not free (docs/model.md
+    5.7.4)."""
+    from pathlib import Path
+
+    path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
+    assert load_config(path, [])[0].simulation.impact.stem_cells == 8
+    chi2 = 0.0
+    for rock in drilling.ROCKS:     # the paper's six
+        rates = []
+        for cells in (8, 64):
+            cfg = load_config(path, [f"rock={rock}", f"simulation.impact.stem_cells={cells}"])[0]
+            b = drilling.run_rock(cfg).blows
+            rates.append((b.rate_m_s * 6e4, drilling.rate_stderr(b)))
+        (r8, e8), (r64, e64) = rates
+        z = (r8 - r64) / math.hypot(e8, e64)
+        assert abs(z) < 4.0, (rock, rates)
+        chi2 += z * z
+    assert chi2 < 22.5
 
 
 def test_the_pinched_law_against_a_numerical_integration():
@@ -842,54 +869,6 @@ def test_a_release_dipping_inside_one_step_is_caught():
     r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
     assert kind == R.EV_RELEASE and cx[L.X_DIPS] == 1
     assert r == pytest.approx(root, rel=1e-9)
-
-
-def test_the_root_search_finds_the_bisections_root_in_fewer_evaluations():
-    """An event's instant (:func:`lattice._root`, the safeguarded regula falsi) is the plain
-    bisection's to the last float: the foot's force on a rock's unloading line (a line plus
-    an exponential) falling through 0 inside a step, 200 random cases, against bisection
-    run to adjacent floats on the same closed form, in less than half the bisection's
-    evaluations (about 55 to the last float: 17 on average, Illinois's closing to the last
-    float taking most of them)."""
-    rng = np.random.default_rng(7)
-    h = TAU / 8
-    k2 = 3.56e9
-    foot = R.Foot(kind="rock", k1=4e7, k2=k2, threshold=1e9, removal=True, damping=315.0)
-    ep = R._end_params(None, foot)
-    q, q0 = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE)
-    evals, halvings = [], []
-    for _ in range(200):
-        st = np.zeros(R.S_SIZE)
-        n0 = rng.uniform(10.0, 3000.0)
-        st[R.S_PHASE], st[R.S_DMAX], st[R.S_W] = R.PH_K2, 1e-3, n0 / k2
-        d0, d1 = rng.uniform(-3000.0, -0.1 * n0), rng.uniform(-500.0, 500.0) / h
-
-        def force(s, st=st, d0=d0, d1=d1):
-            L._foot_at(ep, st, Z, d0, d1, s, 0.0, q)
-            return q[L.Q_N]
-
-        if not (force(0.0) > 0.0 and force(h) < 0.0):
-            continue
-        cx = np.zeros(L.X_SIZE)
-        L._foot_at(ep, st, Z, d0, d1, 0.0, 0.0, q0)
-        r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
-        a, b = 0.0, h           # bisection to adjacent floats, the first crossing below -tiny
-        n_half = 0
-        while True:
-            mid = 0.5 * (a + b)
-            if mid <= a or mid >= b:
-                break
-            n_half += 1
-            if force(mid) < -1e-30:
-                b = mid
-            else:
-                a = mid
-        assert kind == R.EV_RELEASE
-        assert r == b
-        evals.append(cx[L.X_ROOT_EVALS])
-        halvings.append(n_half)
-    assert len(evals) > 100
-    assert np.mean(evals) < 0.5 * np.mean(halvings) and max(evals) < 4 * L.BISECTIONS
 
 
 def test_how_far_a_steps_displacement_bows_from_its_chord():

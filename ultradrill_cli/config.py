@@ -494,8 +494,10 @@ class ImpactSettings(Strict):
         "characteristic lattice of stem_cells cells, second order, docs/model.md 5.7.4); "
         "null: exact in udrill impact, lattice in udrill drill")
     stem_cells: Annotated[int, Field(ge=4, le=4096)] = Field(
-        32, description="stem_solver lattice: cells along the stem (time step = transit "
-        "time / stem_cells; 32: a blow's peak force to about 1e-3, docs/model.md 5.7.4)")
+        8, description="stem_solver lattice: cells along the stem (time step = transit "
+        "time / stem_cells; 8: a blow's peak force and depth to about 3e-3, the drill rates "
+        "within their standard errors of 64 cells'; 32 for finer force histories, "
+        "docs/model.md 5.7.4)")
     stem_quiet: Annotated[Number, Field(ge=0, le=1e-3)] = Field(
         1e-6, description="stem_solver lattice: a stem resting on the rock whose waves are "
         "all within stem_quiet of the force scale of static is set static and skipped until "

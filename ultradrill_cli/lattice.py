@@ -635,7 +635,6 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
     caught (counted in ``cx[X_DIPS]``); the others' dips between samples are missed (not
     certified, as the rod solver's)."""
     lo = 0.0
-    g_lo = (q0[Q_G0], q0[Q_G1])         # the functions at lo: not below their tolerance
     for j in range(1, n_samp + 1):
         s = h * j / n_samp
         k0, k1 = _at(where, ep, st, z, a0, a1, s, t0, q)
@@ -677,56 +676,36 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
                     continue
                 ke = k0 if e == 0 else k1
                 tiny = _tiny(ke, tiny_f, tiny_w)
-                a, b = lo, (hi0 if e == 0 else hi1)
-                if b == s:
-                    fb = (v0 if e == 0 else v1) + tiny
-                else:                           # a dip's least point
-                    _at(where, ep, st, z, a0, a1, b, t0, q)
-                    fb = q[Q_G0 + e] + tiny
-                b, it = _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b,
-                              g_lo[e] + tiny, fb)
+                b, it = _root(where, ep, st, z, a0, a1, t0, q, e, tiny, lo,
+                              hi0 if e == 0 else hi1)
                 cx[X_ROOT_EVALS] += it
                 if best < 0.0 or b < best:
                     best, kind = b, ke
             return best, kind
         lo = s
-        g_lo = (v0, v1)
     return -1.0, -1
 
 
 @njit(nrt=False)
-def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b, fa, fb):
+def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b):
     """The first crossing of event function ``e`` below ``-tiny`` in ``[a, b]``, given the
-    bracket (not below at ``a``, below at ``b``; ``fa``, ``fb`` the function plus ``tiny``
-    there): ``(b, evaluations)``, ``b`` the bracket's end once it holds no float between its
-    ends (or after :data:`BISECTIONS` halvings' worth of evaluations).  Safeguarded regula
-    falsi (Illinois: the end kept twice has its value halved), with a bisection every fourth
-    step and wherever the secant point falls outside the bracket: the bracket halves at least
-    every four evaluations, and on a smooth crossing it closes in a few.  The side of each
-    point is decided by the event's own test (below ``-tiny``), as a plain bisection's."""
-    side = 0
+    bracket (not below at ``a``, below at ``b``): ``(b, evaluations)``, ``b`` the bracket's
+    end once it holds no float between its ends (or after :data:`BISECTIONS` halvings), by
+    bisection.  (A safeguarded regula falsi found the same root in 17-24 evaluations instead
+    of about 55, 5-7 % of an evaluation's time, but its runs stopped more often on the foot's
+    crush and unload alternating at one instant: 2 of 72 evaluations against none,
+    docs/model.md 5.7.4.)"""
     it = 0
-    while it < 4 * BISECTIONS:
+    while it < BISECTIONS:
         mid = 0.5 * (a + b)
         if mid <= a or mid >= b:
             break
-        if it % 4 != 3 and fa > 0.0 and fb < 0.0:
-            sec = a + (b - a) * (fa / (fa - fb))
-            if a < sec < b:
-                mid = sec
         it += 1
         _at(where, ep, st, z, a0, a1, mid, t0, q)
-        g = q[Q_G0 + e]
-        if g < -tiny:
-            b, fb = mid, g + tiny
-            if side < 0:
-                fa *= 0.5
-            side = -1
+        if q[Q_G0 + e] < -tiny:
+            b = mid
         else:
-            a, fa = mid, g + tiny
-            if side > 0:
-                fb *= 0.5
-            side = 1
+            a = mid
     return b, it
 
 
