@@ -654,6 +654,23 @@ def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     assert chi2 < 22.5
 
 
+def test_impacts_on_the_face_accumulating_within_zeno_time_ride_it():
+    """The block struck by the face again and again within ``zeno_time`` in free flight (the
+    face pushing it at the face's velocity, each impact some ulps after the last) rides the
+    face, as the rigid chain's zeno rule (M15)-(M17) has it; before, only impacts at the very
+    same instant did, and a 60 mm stem on granite at 64 cells stopped at 5.53 s with 4096 of
+    them in one step.  (A regression run: where the chain meets this depends on its chaotic
+    trajectory, here the one this machine's build follows.)"""
+    from pathlib import Path
+
+    path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
+    cfg = load_config(path, ["rock=granite", "simulation.impact.stem_cells=64",
+                             "stem.length=60 mm"])[0]
+    run = drilling.run_rock(cfg)
+    assert run.blows.impact.status == 0, run.blows.impact.message
+    assert run.blows.impact.rod.event_t[-1] > 17.0
+
+
 def test_the_pinched_law_against_a_numerical_integration():
     """(M69) in closed form (``lattice._pinched_at``) against scipy's integration of the same
     ODE, ``(M_b + m) b'' = M_b a_b + m g + f0 - 2 a(s) - Z (b' + u') - m u''``, the arriving wave

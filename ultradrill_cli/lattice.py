@@ -872,15 +872,19 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, 
             st[S_VEL] = st[S_MASS_V]        # the top takes the block's (the face's) velocity
         else:
             _top_event(ep, st, kind, te)
-            if before == PH_FREE and kind == EV_HORN and same >= 1 and st[S_PHASE] == PH_FREE:
-                # impacts on the face accumulating at one instant (where the zeno rule's
-                # condition sits on its edge): the block rides the face (M15)-(M17)
+            if (before == PH_FREE and kind == EV_HORN and st[S_PHASE] == PH_FREE
+                    and (same >= 1 or te - cx[X_LAST_HORN] <= ep[E_ZENO])):
+                # impacts on the face accumulating (at one instant, where the zeno rule's
+                # condition sits on its edge, or within zeno_time, as the rigid chain's
+                # rule: a face pushing the block at its own velocity, struck again ulps
+                # later): the block rides the face (M15)-(M17)
                 _stick(ep, st, te, PH_ON_HORN)
             if before == PH_CONTACT and kind == EV_HORN:
                 if st[S_PHASE] == PH_ON_HORN or te - cx[X_LAST_HORN] <= ep[E_ZENO]:
                     # struck on the top and held against the face (stuck to it, or struck
                     # again within zeno_time): pinched
                     _stick(ep, st, te, PH_PINCHED)
+            if kind == EV_HORN:
                 cx[X_LAST_HORN] = te
         _event_state(events, n_ev - 1, st)
         if where == WHERE_TOP:
