@@ -631,11 +631,15 @@ def test_the_elastic_stems_stored_calibration_is_a_fit_of_the_library_data():
 def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     """The lattice's default resolution (8 cells) against a fine one (64) where it matters,
     the drill rates: ``configs/elastic-stem.yaml`` on the six library rocks, each rate within
-    4 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
-    and the six together consistent with no bias (the sum of the squared normalised
-    differences below the chi-square's 99.9th percentile for 6, 22.5).  At 4 cells granite's
-    rate is 10 % high, outside its errors: the resolution is not free (docs/model.md
-    5.7.4)."""
+    3.5 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
+    and the six together consistent with no bias: the sum of the squared normalised
+    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 9.4, the
+    largest difference 1.75 errors).  4 cells fails it (granite 3.25 errors high, the sum
+    21.2): the resolution is not free below 8 (docs/model.md 5.7.4)."""
+    _rates_agree_with_a_fine_lattice(8)
+
+
+def _rates_agree_with_a_fine_lattice(cells):
     from pathlib import Path
 
     path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
@@ -643,15 +647,15 @@ def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     chi2 = 0.0
     for rock in drilling.ROCKS:     # the paper's six
         rates = []
-        for cells in (8, 64):
-            cfg = load_config(path, [f"rock={rock}", f"simulation.impact.stem_cells={cells}"])[0]
+        for n in (cells, 64):
+            cfg = load_config(path, [f"rock={rock}", f"simulation.impact.stem_cells={n}"])[0]
             b = drilling.run_rock(cfg).blows
             rates.append((b.rate_m_s * 6e4, drilling.rate_stderr(b)))
-        (r8, e8), (r64, e64) = rates
-        z = (r8 - r64) / math.hypot(e8, e64)
-        assert abs(z) < 4.0, (rock, rates)
+        (r_n, e_n), (r64, e64) = rates
+        z = (r_n - r64) / math.hypot(e_n, e64)
+        assert abs(z) < 3.5, (rock, rates)
         chi2 += z * z
-    assert chi2 < 22.5
+    assert chi2 < 16.8, chi2
 
 
 def test_impacts_on_the_face_accumulating_within_zeno_time_ride_it():
