@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from ultradrill_cli import rod as R
 
@@ -289,6 +290,16 @@ def test_rigid_limit(v, f_c):
     assert err[100.0][0] < 0.01                       # the peak force already at E x 100
     big = err[100.0] > 1e-3
     np.testing.assert_array_less(err[1e4][big], err[100.0][big] / 30)
+    if f_c >= 3000.0:
+        # below the threshold the blow is elastic: its contact lasts half a period of the
+        # rod's fundamental on the rock's spring (beta L tan(beta L) = k2 L / E A), longer
+        # than the rigid stem's by 1.03 % at E x 100, which is why the issue's "1 % at x100"
+        # is missed (by 0.04 %); measured 1.043 %, the higher modes' share making the rest
+        for fac in (100.0, 1000.0):
+            r = K2 * STEEL.length / (STEEL.youngs_modulus * fac * STEEL.area)
+            x = brentq(lambda x, r=r: x * math.tan(x) - r, 1e-9, 1.5)
+            assert err[fac][1] == pytest.approx(math.sqrt(r) / x - 1, rel=0.02)
+        assert err[100.0][1] > 0.01
 
 
 # --- 6. energy with elastic ends ----------------------------------------------------------------
