@@ -14,28 +14,28 @@ simulation:
   impact:
     stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-17, session 12: the lattice at its default 8 cells, the horn's gap by its band;
-# 3 min on 2 cores)
+# (2026-12-17, session 12: the lattice at its default 8 cells, the horn's gap by its band,
+# the ends' closed form without cancellation; 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 107143.07674939233
+  crushing_factor: 106927.97213186492
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 131994.3246632029
+      crushing_factor: 129916.25657172516
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 121721.32336721953
+      crushing_factor: 121445.64876183696
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 47376.25699874405
+      crushing_factor: 47473.60258610118
     marble:
       threshold_factor: 1.0
-      crushing_factor: 82192.82867104058
+      crushing_factor: 82248.48842344795
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 109959.90160017142
+      crushing_factor: 109921.86508540953
     granite:
       threshold_factor: 1.0
-      crushing_factor: 86882.20124919336
+      crushing_factor: 86816.95446273667
   data_key: a045fd9de9bd40d8

@@ -633,9 +633,9 @@ def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     the drill rates: ``configs/elastic-stem.yaml`` on the six library rocks, each rate within
     3.5 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
     and the six together consistent with no bias: the sum of the squared normalised
-    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 9.4, the
-    largest difference 1.75 errors).  4 cells fails it (granite 3.25 errors high, the sum
-    21.2): the resolution is not free below 8 (docs/model.md 5.7.4)."""
+    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 4.4, the
+    largest difference 1.35 errors).  4 cells fails it (granite 5.1 errors high, the sum
+    73): the resolution is not free below 8 (docs/model.md 5.7.4)."""
     _rates_agree_with_a_fine_lattice(8)
 
 
@@ -890,6 +890,70 @@ def test_a_release_dipping_inside_one_step_is_caught():
     r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
     assert kind == R.EV_RELEASE and cx[L.X_DIPS] == 1
     assert r == pytest.approx(root, rel=1e-9)
+
+
+def test_a_steep_front_on_the_crushing_foot_unloads_it_once():
+    """The foot crushing sandstone (414 N) when a front arrives that drops the wave to -337 N
+    and climbs at 5e11 N/s over the rest of the step (a third front in one step, spread by
+    the split's overflow; the state is a 64-cell chain's, session 12).  The foot unloads at
+    once and crushes again 2.3 ns later, when the climbing wave has pushed it back: two
+    events.  There, with the closed form written as the particular solution's line plus its
+    exponential, terms of 7e7 N cancel: the crushing test carried up to 1e-8 N of rounding
+    (30 times its tolerance) within a femtosecond of the unload, and a root search that
+    probed there (a regula falsi, withdrawn) found crush and unload alternating at one
+    instant until the run stopped as chattering; bisection did not probe there.  The form
+    is now free of that cancellation (:func:`lattice._expo`, tested below)."""
+    foot = R.Foot(kind="rock", k1=17648963.125371672, k2=17746228.92635315,
+                  threshold=114.30049867316056, removal=True, damping=68.62939621058192)
+    ep = R._end_params(None, foot)
+    st = np.zeros(R.S_SIZE)
+    for key, value in (("S_N", 413.65367389156495), ("S_VEL", -0.9708333805579425),
+                       ("S_W", 4.092746936602872e-05), ("S_PHASE", R.PH_K1),
+                       ("S_SURFACE", 1.3749957212903218e-05), ("S_DMAX", 2.71775121531255e-05),
+                       ("S_DR", 1.1365624246964393e-07), ("S_RELAX_T", 0.430697150722659)):
+        st[getattr(R, key)] = value
+    z, dt, t0 = 1120.3203076292664, 3.0955644931498366e-07, 0.4307053899882436
+    s_front, s_from = 2.9435840555672604e-07, 2.9435843179603793e-07
+    a_front, a_end = -337.00845757983143, 7250.249172426695
+    a_from = a_front + (a_end - a_front) / (dt - s_front) * (s_from - s_front)
+    q, q0, acc, cx = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE), np.zeros(L.A_SIZE), np.zeros(L.X_SIZE)
+    cx[L.X_TINY_F], cx[L.X_TINY_W] = 3.081191074258902e-10, 1e-13 * 3081.191074258902 * TAU / Z
+    cx[L.X_SPLIT] = 1e-9 * 3081.191074258902
+    events, dep = np.zeros((2 * L.STEP_EVENTS, R.V_SIZE)), np.zeros(L.W_SIZE)
+    cx[L.X_EVENT_CAP] = L.STEP_EVENTS
+    code, _, n_ev = L._stretch(R.WHERE_FOOT, ep, st, z, a_from, a_end, t0, s_from, dt, q, q0,
+                               acc, cx, events, 0, 1, dep)
+    assert code == L.LAT_OK
+    assert [R.EVENT_NAMES[int(k)] for k in events[:n_ev, R.V_KIND]] == ["unload", "crush"]
+    assert 1e-9 < events[1, R.V_T] - events[0, R.V_T] < 5e-9
+
+
+def test_the_closed_forms_rounding_vanishes_with_the_time():
+    """:func:`lattice._expo`, the ends' linear law ``y' = -lam y + alpha + beta s`` in closed
+    form, against the same closed form in 40-digit arithmetic (``decimal``) on 2000 random
+    cases spanning the chain's scales (lam 1e2-1e8 /s, s 1e-14-1e-5 s, alpha to 1e12,
+    beta to 1e18): ``y`` within 1e-15 of ``|y0| + |alpha| s + |beta| s^2`` and its
+    integral within 1e-14 of that times ``s``, so its error vanishes as the time does (the
+    particular solution's form errs by about 1e-16 of ``|alpha| / lam + |beta| / lam^2``
+    even at ``s = 0``)."""
+    from decimal import Decimal, getcontext
+
+    getcontext().prec = 40
+    rng = np.random.default_rng(1)
+    for _ in range(2000):
+        lam, s = 10 ** rng.uniform(2, 8), 10 ** rng.uniform(-14, -5)
+        y0, alpha = rng.uniform(-1e3, 1e3), rng.uniform(-1, 1) * 10 ** rng.uniform(0, 12)
+        beta = rng.uniform(-1, 1) * 10 ** rng.uniform(0, 18)
+        lam_, s_, y0_, a_, b_ = (Decimal(float(x)) for x in (lam, s, y0, alpha, beta))
+        p1 = b_ / lam_
+        p0 = (a_ - p1) / lam_
+        e = (-lam_ * s_).exp()
+        y = p0 + p1 * s_ + (y0_ - p0) * e
+        iy = p0 * s_ + p1 * s_ * s_ / 2 + (y0_ - p0) * (1 - e) / lam_
+        got_y, got_iy = (Decimal(float(v)) for v in L._expo(y0, lam, alpha, beta, s))
+        scale = Decimal(abs(y0) + abs(alpha) * s + abs(beta) * s * s)
+        assert abs(got_y - y) <= Decimal(1e-15) * scale
+        assert abs(got_iy - iy) <= Decimal(1e-14) * scale * s_
 
 
 def test_how_far_a_steps_displacement_bows_from_its_chord():

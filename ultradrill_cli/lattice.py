@@ -187,12 +187,32 @@ def _larger(a, b):
 
 @njit(nrt=False)
 def _expo(y0, lam, alpha, beta, s):
-    """``(y(s), int_0^s y)`` of ``y' = -lam y + alpha + beta s``, ``y(0) = y0`` (lam > 0)."""
-    p1 = beta / lam
-    p0 = (alpha - p1) / lam
-    e = math.exp(-lam * s)
-    return p0 + p1 * s + (y0 - p0) * e, p0 * s + 0.5 * p1 * s * s - (y0 - p0) * math.expm1(
-        -lam * s) / lam
+    """``(y(s), int_0^s y)`` of ``y' = -lam y + alpha + beta s``, ``y(0) = y0`` (lam > 0).
+
+    Written as ``y0 e + (alpha / lam) (1 - e) + (beta / lam^2) g`` with ``u = lam s``,
+    ``e = exp(-u)``, ``g = u - (1 - e)`` (and the integral likewise with
+    ``h = u^2 / 2 - g``), ``1 - e`` by ``expm1`` and ``g``, ``h`` by their series below
+    ``u = 0.1``: every term vanishes with ``s``, so the rounding does too.  (The particular
+    solution's form, ``p0 + p1 s + (y0 - p0) e`` with ``p1 = beta / lam``, ``p0 = (alpha -
+    p1) / lam``, cancels terms of size ``|p0|`` at every ``s``: an arriving front as steep
+    as an overflowed split's, 5e11 N/s, made ``|p0|`` 7e7 N and the foot's crushing test
+    wrong by 1e-8 N at ``s = 0``, 30 times its tolerance, and its crush and unload
+    alternated at one instant.)"""
+    u = lam * s
+    em = -math.expm1(-u)                    # 1 - e^-u
+    if u < 0.1:
+        # g = u^2/2 - u^3/6 + ..., h = u^3/6 - u^4/24 + ... (to u^12: below 1e-17 of them)
+        g, h, term = 0.0, 0.0, u * u / 2.0
+        for k in range(2, 13):
+            g += term
+            term *= -u / (k + 1)
+            h -= term
+    else:
+        g = u - em
+        h = 0.5 * u * u - g
+    c = alpha / lam
+    b = beta / (lam * lam)
+    return y0 * (1.0 - em) + c * em + b * g, (y0 * em + c * g + b * h) / lam
 
 
 @njit(nrt=False)
