@@ -675,6 +675,23 @@ def test_impacts_on_the_face_accumulating_within_zeno_time_ride_it():
     assert run.blows.impact.rod.event_t[-1] > 17.0
 
 
+def test_the_first_impact_on_the_face_bounces_however_long_zeno_time_is():
+    """The block rising 10 um into a still horn at 1 m/s, restitution 0.5: the first impact
+    sends it back at half its speed (0.49995 m/s, gravity having slowed it), with a
+    zeno_time (1e-4 s) longer than the time to the impact.  The zeno rules compare with the
+    last impact on the face, and before any there is none (it was taken as t = 0, and the
+    first impact within zeno_time of the start stuck the block to the face: found by
+    review, session 12)."""
+    top = R.Top(kind="mass", mass=0.005, velocity=-1.0, force=F0, gravity=9.81, gap=1e-3,
+                horn_gap=1e-5, restitution=0.5, zeno_time=1e-4)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
+    res = L.solve(R.RodParams(STEEL, top, foot, preload=F0, duration=2e-4), cells=8, quiet=0.0)
+    ev = res.event_rows
+    assert res.event_kind[0] == "horn" and ev[0, R.V_T] == pytest.approx(1e-5, rel=1e-3)
+    assert ev[0, R.V_PHASE] == R.PH_FREE
+    assert ev[0, R.V_MASS_V] == pytest.approx(-0.5 * (-1.0 + 9.81 * ev[0, R.V_T]), rel=1e-9)
+
+
 def test_the_pinched_law_against_a_numerical_integration():
     """(M69) in closed form (``lattice._pinched_at``) against scipy's integration of the same
     ODE, ``(M_b + m) b'' = M_b a_b + m g + f0 - 2 a(s) - Z (b' + u') - m u''``, the arriving wave

@@ -154,14 +154,15 @@ energy exactly."""
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
- X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS) = range(29)
-X_SIZE = 29
+ X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS, X_FREE_HORN) = range(30)
+X_SIZE = 30
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
 once a transit (at the steps ``k = 0 mod n``, :func:`_deviation`; 1: lossless); ``X_DAMPED`` the
 energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
 ``X_SKIPPED`` how often it was left out because moving the ends would have put one on the
 block or the rock; ``X_ROOT_EVALS`` the event functions' evaluations in the events' root
-searches (:func:`_root`)."""
+searches (:func:`_root`); ``X_LAST_HORN`` the last impact of the face on the block on the
+top, ``X_FREE_HORN`` the last in the present flight (the zeno rules'; -inf: none)."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -192,7 +193,9 @@ def _expo(y0, lam, alpha, beta, s):
     Written as ``y0 e + (alpha / lam) (1 - e) + (beta / lam^2) g`` with ``u = lam s``,
     ``e = exp(-u)``, ``g = u - (1 - e)`` (and the integral likewise with
     ``h = u^2 / 2 - g``), ``1 - e`` by ``expm1`` and ``g``, ``h`` by their series below
-    ``u = 0.1``: every term vanishes with ``s``, so the rounding does too.  (The particular
+    ``u = 0.1``: every term vanishes with ``s``, so the rounding does too (to 5e-16 of
+    ``|y0| + |alpha| s + |beta| s^2`` for ``y``, 4e-15 of that times ``s`` for the integral,
+    where ``h``'s cancellation just above 0.1 costs some ulps).  (The particular
     solution's form, ``p0 + p1 s + (y0 - p0) e`` with ``p1 = beta / lam``, ``p0 = (alpha -
     p1) / lam``, cancels terms of size ``|p0|`` at every ``s``: an arriving front as steep
     as an overflowed split's, 5e11 N/s, made ``|p0|`` 7e7 N and the foot's crushing test
@@ -893,19 +896,22 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, 
         else:
             _top_event(ep, st, kind, te)
             if (before == PH_FREE and kind == EV_HORN and st[S_PHASE] == PH_FREE
-                    and (same >= 1 or te - cx[X_LAST_HORN] <= ep[E_ZENO])):
-                # impacts on the face accumulating (at one instant, where the zeno rule's
-                # condition sits on its edge, or within zeno_time, as the rigid chain's
-                # rule: a face pushing the block at its own velocity, struck again ulps
-                # later): the block rides the face (M15)-(M17)
+                    and (same >= 1 or te - cx[X_FREE_HORN] <= ep[E_ZENO])):
+                # impacts on the face accumulating in one flight (at one instant, where the
+                # zeno rule's condition sits on its edge, or within zeno_time of the last,
+                # as the rigid chain's rule: a face pushing the block at its own velocity,
+                # struck again ulps later): the block rides the face (M15)-(M17)
                 _stick(ep, st, te, PH_ON_HORN)
             if before == PH_CONTACT and kind == EV_HORN:
                 if st[S_PHASE] == PH_ON_HORN or te - cx[X_LAST_HORN] <= ep[E_ZENO]:
                     # struck on the top and held against the face (stuck to it, or struck
                     # again within zeno_time): pinched
                     _stick(ep, st, te, PH_PINCHED)
-            if kind == EV_HORN:
                 cx[X_LAST_HORN] = te
+            if kind == EV_HORN and before == PH_FREE:
+                cx[X_FREE_HORN] = te        # the flight's last impact on the face
+            elif kind == EV_CONTACT:
+                cx[X_FREE_HORN] = -math.inf     # landed: the next flight's impacts anew
         _event_state(events, n_ev - 1, st)
         if where == WHERE_TOP:
             events[n_ev - 1, V_TOP_W], events[n_ev - 1, V_TOP_VEL] = st[S_W], st[S_VEL]
@@ -1514,7 +1520,8 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                         mk = min(mk, every - k % every)
                     t = k * dt
                     saved[:] = st_top
-                    last_horn = cx[X_LAST_HORN]
+                    last_horn, free_horn = cx[X_LAST_HORN], cx[X_FREE_HORN]
+                    dips, root_evals = cx[X_DIPS], cx[X_ROOT_EVALS]
                     n_before = n_ev
                     events = _reserve(events, n_ev + STEP_EVENTS)
                     cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
@@ -1527,7 +1534,8 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                     if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
                             on_top and n_ev > n_before) or st_top[S_PHASE] == PH_PINCHED:
                         st_top[:] = saved
-                        cx[X_LAST_HORN] = last_horn
+                        cx[X_LAST_HORN], cx[X_FREE_HORN] = last_horn, free_horn
+                        cx[X_DIPS], cx[X_ROOT_EVALS] = dips, root_evals
                         n_ev = n_before
                         check = mk
                         break
@@ -1627,6 +1635,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     cx[X_JUMP] = 1.0 if p.jump else 0.0
     cx[X_DECAY] = math.exp(-rod.damping_rate * tau)
     cx[X_LUMPED] = -1.0
+    cx[X_LAST_HORN] = cx[X_FREE_HORN] = -math.inf      # no impact on the face yet
     # samples at step ends, every `every` steps (every step when sample_dt is below a step)
     every = max(1, int(round(p.sample_dt / dt))) if p.sample_dt > 0 else 0
     cx[X_SAMPLE_EVERY] = every
