@@ -23,7 +23,6 @@ from ultradrill_cli import drilling
 from ultradrill_cli.config import load_config
 
 ELASTIC = str(Path(__file__).resolve().parent.parent / "configs" / "elastic-stem.yaml")
-ROCKS = ("red brick", "sandstone", "melaleuca stone", "marble", "green rock", "granite")
 
 
 def _run(ms: float, *sets):
@@ -74,7 +73,7 @@ def main(argv=None):
     print("each stem with its own calibration (prototype; configs/elastic-stem.yaml), 18 s "
           "simulated; elastic / rigid (issue 14's target: 5x):")
     total = {"rigid": 0.0, "default": 0.0, "32": 0.0}
-    for rock in ROCKS:
+    for rock in drilling.ROCKS:      # the paper's six
         rig = load_config(None, [f"rock={rock}"])[0]
         el = load_config(ELASTIC, [f"rock={rock}"])[0]
         el32 = load_config(ELASTIC, [f"rock={rock}", "simulation.impact.stem_cells=32"])[0]
@@ -85,8 +84,8 @@ def main(argv=None):
         total["default"] += t_e
         total["32"] += t_32
         cells = er.blows.impact.rod.counters["cells"]
-        print(f"  {rock:16s} rigid {t_r:.4f} s; elastic, {cells} cells {t_e:.3f} s "
-              f"({t_e / t_r:.1f}x), 32 cells {t_32:.3f} s ({t_32 / t_r:.1f}x)")
+        print(f"  {rock.replace('-', ' '):16s} rigid {t_r:.4f} s; elastic, {cells} cells "
+              f"{t_e:.3f} s ({t_e / t_r:.1f}x), 32 cells {t_32:.3f} s ({t_32 / t_r:.1f}x)")
     print(f"  all six: rigid {total['rigid']:.3f} s; elastic, {cells} cells "
           f"{total['default']:.3f} s ({total['default'] / total['rigid']:.1f}x), 32 cells "
           f"{total['32']:.3f} s ({total['32'] / total['rigid']:.1f}x)")
