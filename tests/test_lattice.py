@@ -485,6 +485,37 @@ def test_the_quiet_jump_books_what_it_removes():
                                                           abs=1e-9)
 
 
+def test_a_run_cut_into_calls_is_the_run_made_at_once(monkeypatch):
+    """The driver calls the kernel in chunks of at most ``lattice.CHUNK`` steps (to check the
+    wall time and report progress), and the kernel's loop returns whenever its events or
+    samples need room: the loop's state (the quiet and jump checks' countdowns, the quiet
+    phase) is kept between the calls, so the run cut into 7- and 13-step calls is the run
+    made in one, to the bit: a rod set quiet on the rock and skipped (the block resting on
+    it), and the default chain's free flights jumped.  (Before, each call started the checks
+    anew, and where the chunks fell moved the run.)"""
+    from dataclasses import replace
+
+    from ultradrill_cli import elastic_impact
+
+    quiet = blow(v0=0.5, threshold=1e9, transits=400, gravity=9.81, force=200.0)
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=60 ms"])[0]
+    flight = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0],
+                     sample_dt=TAU / 8, sample_until=2e-3)
+    for p, cells, q, what in ((quiet, 32, 1e-2, "quiet_steps"),
+                              (flight, 8, 1e-6, "jumped_steps")):
+        whole = L.solve(p, cells=cells, quiet=q)
+        assert whole.counters[what] > 10 * cells and len(whole.event_t) >= 3
+        for chunk in (7, 13):
+            monkeypatch.setattr(L, "CHUNK", chunk)
+            cut = L.solve(p, cells=cells, quiet=q)
+            monkeypatch.undo()
+            assert cut.status == whole.status == 0
+            np.testing.assert_array_equal(cut.event_rows, whole.event_rows)
+            for key in whole.samples:
+                np.testing.assert_array_equal(cut.samples[key], whole.samples[key])
+            assert cut.counters == whole.counters
+
+
 @pytest.mark.skipif(not compiling(), reason="needs numba")
 def test_compiled_and_uncompiled_paths_agree_event_by_event():
     p = blow(transits=6)
@@ -971,6 +1002,65 @@ def test_the_closed_forms_rounding_vanishes_with_the_time():
         scale = Decimal(abs(y0) + abs(alpha) * s + abs(beta) * s * s)
         assert abs(got_y - y) <= Decimal(1e-15) * scale
         assert abs(got_iy - iy) <= Decimal(1e-14) * scale * s_
+
+
+def test_the_root_search_finds_the_bisections_root_in_fewer_evaluations():
+    """An event's instant (:func:`lattice._root`, the safeguarded regula falsi) against plain
+    bisection run to adjacent floats on the same closed form: the foot's force on a rock's
+    unloading line (a line plus an exponential) falling through 0 inside a step, 135 random
+    crossings.  Each instant found is a crossing to the last float (the force below 0 there,
+    not below at the float before), and it is the bisection's own wherever the force's sign
+    is monotone for 20 floats either side; where rounding makes it flicker (3 of the 135),
+    within 8 floats of it (measured: 2 differ, by at most 5).  In less than half the
+    bisection's evaluations (about 55 to the last float; 17 on average).  (Tried in session
+    12 and withdrawn: its runs stopped on the foot's crush and unload alternating at one
+    instant, 2 of 72 evaluations; the cause was the ends' closed form's rounding, since
+    mended (:func:`lattice._expo`); with it, 200 evaluations stop none, docs/model.md 5.7.4.)"""
+    rng = np.random.default_rng(7)
+    h = TAU / 8
+    k2 = 3.56e9
+    foot = R.Foot(kind="rock", k1=4e7, k2=k2, threshold=1e9, removal=True, damping=315.0)
+    ep = R._end_params(None, foot)
+    q, q0 = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE)
+    evals, halvings, flickers = [], [], 0
+    for _ in range(200):
+        st = np.zeros(R.S_SIZE)
+        n0 = rng.uniform(10.0, 3000.0)
+        st[R.S_PHASE], st[R.S_DMAX], st[R.S_W] = R.PH_K2, 1e-3, n0 / k2
+        d0, d1 = rng.uniform(-3000.0, -0.1 * n0), rng.uniform(-500.0, 500.0) / h
+
+        def below(s, st=st, d0=d0, d1=d1):
+            L._foot_at(ep, st, Z, d0, d1, s, 0.0, q)
+            return q[L.Q_N] < -1e-30
+
+        if below(0.0) or not below(h):
+            continue
+        cx = np.zeros(L.X_SIZE)
+        L._foot_at(ep, st, Z, d0, d1, 0.0, 0.0, q0)
+        r, kind = L._fires(R.WHERE_FOOT, ep, st, Z, d0, d1, h, 0.0, q, q0, 1e-30, 1e-30, 1, cx)
+        a, b = 0.0, h           # bisection to adjacent floats, the first crossing below -tiny
+        n_half = 0
+        while True:
+            mid = 0.5 * (a + b)
+            if mid <= a or mid >= b:
+                break
+            n_half += 1
+            if below(mid):
+                b = mid
+            else:
+                a = mid
+        assert kind == R.EV_RELEASE
+        assert below(r) and not below(np.nextafter(r, 0.0))
+        signs = [below(b + i * np.spacing(b)) for i in range(-20, 21)]
+        if signs == sorted(signs):          # monotone: one crossing there
+            assert r == b
+        else:
+            flickers += 1
+            assert abs(r - b) <= 8 * np.spacing(b)
+        evals.append(cx[L.X_ROOT_EVALS])
+        halvings.append(n_half)
+    assert len(evals) > 100 and flickers < 0.1 * len(evals)
+    assert np.mean(evals) < 0.5 * np.mean(halvings) and max(evals) < 4 * L.BISECTIONS
 
 
 def test_how_far_a_steps_displacement_bows_from_its_chord():

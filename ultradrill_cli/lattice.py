@@ -111,7 +111,6 @@ from .rod import (
     _event_state,
     _foot_event,
     _horn_face,
-    _room,
     _top_event,
 )
 
@@ -154,15 +153,20 @@ energy exactly."""
 (X_TINY_F, X_TINY_W, X_QUIET, X_QUIET_REMOVED, X_STEPS, X_QUIET_STEPS, X_SAMPLE_EVERY,
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
- X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS, X_FREE_HORN) = range(30)
-X_SIZE = 30
+ X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS, X_FREE_HORN,
+ X_CHECK, X_CHECK_JUMP, X_IN_QUIET, X_QUIET_HALF) = range(34)
+X_SIZE = 34
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
 once a transit (at the steps ``k = 0 mod n``, :func:`_deviation`; 1: lossless); ``X_DAMPED`` the
 energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
 ``X_SKIPPED`` how often it was left out because moving the ends would have put one on the
 block or the rock; ``X_ROOT_EVALS`` the event functions' evaluations in the events' root
 searches (:func:`_root`); ``X_LAST_HORN`` the last impact of the face on the block on the
-top, ``X_FREE_HORN`` the last in the present flight (the zeno rules'; -inf: none)."""
+top, ``X_FREE_HORN`` the last in the present flight (the zeno rules'; -inf: none).
+``X_CHECK``, ``X_CHECK_JUMP``: the steps before the quiet state and the flight's jump are
+next looked for; ``X_IN_QUIET``: 0, or the quiet phase's (1: the block off the top, 2: on it),
+``X_QUIET_HALF`` its static wave (N): the loop's state, kept here so that a run cut into calls
+(:func:`_advance`, :func:`run`, the driver's chunks) is the run made at once."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -658,6 +662,7 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
     caught (counted in ``cx[X_DIPS]``); the others' dips between samples are missed (not
     certified, as the rod solver's)."""
     lo = 0.0
+    g_lo0, g_lo1 = q0[Q_G0], q0[Q_G1]       # the functions at lo: not below their tolerance
     for j in range(1, n_samp + 1):
         s = h * j / n_samp
         k0, k1 = _at(where, ep, st, z, a0, a1, s, t0, q)
@@ -699,36 +704,59 @@ def _fires(where, ep, st, z, a0, a1, h, t0, q, q0, tiny_f, tiny_w, n_samp, cx):
                     continue
                 ke = k0 if e == 0 else k1
                 tiny = _tiny(ke, tiny_f, tiny_w)
-                b, it = _root(where, ep, st, z, a0, a1, t0, q, e, tiny, lo,
-                              hi0 if e == 0 else hi1)
+                b = hi0 if e == 0 else hi1
+                if b == s:
+                    fb = (v0 if e == 0 else v1) + tiny
+                else:                           # a dip's least point
+                    _at(where, ep, st, z, a0, a1, b, t0, q)
+                    fb = q[Q_G0 + e] + tiny
+                b, it = _root(where, ep, st, z, a0, a1, t0, q, e, tiny, lo, b,
+                              (g_lo0 if e == 0 else g_lo1) + tiny, fb)
                 cx[X_ROOT_EVALS] += it
                 if best < 0.0 or b < best:
                     best, kind = b, ke
             return best, kind
         lo = s
+        g_lo0, g_lo1 = v0, v1
     return -1.0, -1
 
 
 @njit(nrt=False)
-def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b):
+def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b, fa, fb):
     """The first crossing of event function ``e`` below ``-tiny`` in ``[a, b]``, given the
-    bracket (not below at ``a``, below at ``b``): ``(b, evaluations)``, ``b`` the bracket's
-    end once it holds no float between its ends (or after :data:`BISECTIONS` halvings), by
-    bisection.  (A safeguarded regula falsi found the same root in 17-24 evaluations instead
-    of about 55, 5-7 % of an evaluation's time, but its runs stopped more often on the foot's
-    crush and unload alternating at one instant: 2 of 72 evaluations against none,
-    docs/model.md 5.7.4.)"""
+    bracket (not below at ``a``, below at ``b``; ``fa``, ``fb`` the function plus ``tiny``
+    there): ``(b, evaluations)``, ``b`` the bracket's end once it holds no float between its
+    ends (or after :data:`BISECTIONS` halvings' worth of evaluations).  Safeguarded regula
+    falsi (Illinois: the end kept twice has its value halved), with a bisection every fourth
+    step and wherever the secant point falls outside the bracket: the bracket halves at least
+    every four evaluations, and on a smooth crossing it closes in a few.  The side of each
+    point is decided by the event's own test (below ``-tiny``), as a plain bisection's."""
+    side = 0
     it = 0
-    while it < BISECTIONS:
+    while it < 4 * BISECTIONS:
         mid = 0.5 * (a + b)
         if mid <= a or mid >= b:
             break
+        if it % 4 != 3 and fa > 0.0 and fb < 0.0:
+            # the secant's point, kept a sixteenth of the bracket from its ends
+            w = (b - a) * 0.0625
+            sec = a + (b - a) * (fa / (fa - fb))
+            mid = a + w if not sec > a + w else (b - w if not sec < b - w else sec)
+            if not a < mid < b:
+                mid = 0.5 * (a + b)
         it += 1
         _at(where, ep, st, z, a0, a1, mid, t0, q)
-        if q[Q_G0 + e] < -tiny:
-            b = mid
+        g = q[Q_G0 + e]
+        if g < -tiny:
+            b, fb = mid, g + tiny
+            if side < 0:
+                fa *= 0.5
+            side = -1
         else:
-            a = mid
+            a, fa = mid, g + tiny
+            if side > 0:
+                fb *= 0.5
+            side = 1
     return b, it
 
 
@@ -1080,15 +1108,15 @@ def _reserve(a, rows):
     return b
 
 
-@njit
+@njit(nrt=False)
 def _sample(samples, n_smp, t, st_top, st_foot):
-    samples = _room(samples, n_smp)
+    """The sample row ``n_smp`` (:data:`SAMPLE_COLUMNS`; ``samples`` has room): ``n_smp + 1``."""
     samples[n_smp, 0], samples[n_smp, 1] = t, st_top[S_W]
     samples[n_smp, 2], samples[n_smp, 3] = st_top[S_MASS_X], st_foot[S_N]
     on_top = st_top[S_PHASE] == PH_CONTACT or st_top[S_PHASE] == PH_PINCHED
     samples[n_smp, 4] = st_top[S_N] if on_top else 0.0
     samples[n_smp, 5] = st_top[S_BODY_X]
-    return samples, n_smp + 1
+    return n_smp + 1
 
 
 @njit(nrt=False)
@@ -1458,25 +1486,25 @@ def _step_ends(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k, q, q0, a
     return code, n_ev
 
 
-@njit
-def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
-        samples, n_smp, budget):
-    """Steps ``k0 .. k_end - 1`` of the lattice (``n`` cells, step ``dt``), at most about
-    ``budget`` of them: returns ``(k, events, n_ev, samples, n_smp)``; ``cx[X_STATUS]`` is set
-    when the run stops (:data:`rod.MESSAGES` codes)."""
-    q, q0, acc = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(A_SIZE)
-    saved = np.zeros(st_top.shape[0])
-    dep_top, dep_foot, still = np.zeros(W_SIZE), np.zeros(W_SIZE), np.zeros(W_SIZE)
-    work, last = np.zeros((7, 2 * n + 1)), np.zeros(W_SIZE)   # the jump's scratch space
-    old_d, old_u = np.zeros_like(down), np.zeros_like(up)
+@njit(nrt=False)
+def _advance(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
+             samples, n_smp, budget, q, q0, acc, saved, dep_top, dep_foot, still, work, last,
+             old_d, old_u):
+    """The lattice's loop: steps ``k0 .. k_end - 1`` (``n`` cells, step ``dt``), at most about
+    ``budget`` of them, until the end, the budget, a stop (``cx[X_STATUS]``, :data:`rod.MESSAGES`
+    codes) or ``events`` or ``samples`` needing room (:func:`run` makes it and calls again):
+    ``(k, n_ev, n_smp, done)``.  Compiled without reference counting: its state between calls
+    is in ``cx`` (the quiet and jump checks' countdowns, the quiet phase), the rest is scratch
+    space (:func:`run`'s), so that a call resumed where the last returned goes on as one."""
     every = int(cx[X_SAMPLE_EVERY])
     k = k0
     done = 0
-    check = 0
-    check_jump = 0
     decay = cx[X_DECAY]
     while k < k_end and done < budget:
-        if (decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k and st_foot[S_PHASE] == PH_FREE
+        if n_ev + 2 * STEP_EVENTS > events.shape[0] or n_smp + 2 > samples.shape[0]:
+            break                               # room first (the caller makes it)
+        if (cx[X_IN_QUIET] == 0.0 and decay < 1.0 and k % n == 0 and cx[X_LUMPED] != k
+                and st_foot[S_PHASE] == PH_FREE
                 and (st_top[S_PHASE] == PH_FREE or st_top[S_PHASE] == PH_ON_HORN)):
             # the material damping, once a transit, while both ends are free (:func:`_deviation`),
             # the ends moved with it, unless that would put the top on the block or the foot
@@ -1500,9 +1528,9 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
             else:
                 cx[X_SKIPPED] += 1.0
             cx[X_LUMPED] = k
-        if (cx[X_QUIET] > 0.0 and check <= 0 and st_foot[S_PHASE] == PH_K2
-                and st_top[S_PHASE] != PH_PINCHED):
-            check = n
+        if (cx[X_IN_QUIET] == 0.0 and cx[X_QUIET] > 0.0 and cx[X_CHECK] <= 0
+                and st_foot[S_PHASE] == PH_K2 and st_top[S_PHASE] != PH_PINCHED):
+            cx[X_CHECK] = n
             # the static load: the top's force, and the block's weight when it rests on it
             on_top = st_top[S_PHASE] == PH_CONTACT
             half = 0.5 * (ep_top[E_F0] + (ep_top[E_MASS] * ep_top[E_GRAV] if on_top else 0.0))
@@ -1512,44 +1540,52 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                 cx[X_QUIET_REMOVED] += _snap(ep_top, ep_foot, st_top, st_foot, down, up, k, n,
                                              z, dt, half, cx)
                 cx[X_QUIETS] += 1.0
-                # the block and the body alone, a transit at a time, the rod static, until
-                # the block comes back to the top (the lattice takes that transit)
-                while k < k_end and done < budget:
-                    mk = min(n, k_end - k)
-                    if every > 0 and k * dt < cx[X_SAMPLE_UNTIL]:
-                        mk = min(mk, every - k % every)
-                    t = k * dt
-                    saved[:] = st_top
-                    last_horn, free_horn = cx[X_LAST_HORN], cx[X_FREE_HORN]
-                    dips, root_evals = cx[X_DIPS], cx[X_ROOT_EVALS]
-                    n_before = n_ev
-                    events = _reserve(events, n_ev + STEP_EVENTS)
-                    cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
-                    still[W_N], still[1], still[2], still[3] = 1.0, 0.0, half, half
-                    code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t,
-                                                   mk * dt, q, q0, acc, cx, events, n_ev, 16,
-                                                   dep_top)
-                    # the block reaching the top (landing, or pinched by the face it rides):
-                    # back to the transit's start, which the lattice takes
-                    if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
-                            on_top and n_ev > n_before) or st_top[S_PHASE] == PH_PINCHED:
-                        st_top[:] = saved
-                        cx[X_LAST_HORN], cx[X_FREE_HORN] = last_horn, free_horn
-                        cx[X_DIPS], cx[X_ROOT_EVALS] = dips, root_evals
-                        n_ev = n_before
-                        check = mk
-                        break
-                    k += mk
-                    done += 1
-                    cx[X_QUIET_STEPS] += mk
-                    cx[X_IMPULSE] += 2.0 * half * mk * dt     # the rock holds the static load
-                    if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
-                        samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
-                if k >= k_end or done >= budget:
+                cx[X_IN_QUIET], cx[X_QUIET_HALF] = 2.0 if on_top else 1.0, half
+        if cx[X_IN_QUIET] > 0.0:
+            # the block and the body alone, a transit at a time, the rod static, until the
+            # block comes back to the top (the lattice takes that transit)
+            on_top = cx[X_IN_QUIET] == 2.0
+            half = cx[X_QUIET_HALF]
+            while k < k_end and done < budget:
+                if (n_ev + 2 * STEP_EVENTS > events.shape[0]
+                        or n_smp + 2 > samples.shape[0]):
+                    return k, n_ev, n_smp, done     # room first (the caller makes it)
+                mk = min(n, k_end - k)
+                if every > 0 and k * dt < cx[X_SAMPLE_UNTIL]:
+                    mk = min(mk, every - k % every)
+                t = k * dt
+                for j in range(saved.shape[0]):
+                    saved[j] = st_top[j]
+                last_horn, free_horn = cx[X_LAST_HORN], cx[X_FREE_HORN]
+                dips, root_evals = cx[X_DIPS], cx[X_ROOT_EVALS]
+                n_before = n_ev
+                cx[X_EVENT_CAP] = n_ev + STEP_EVENTS
+                still[W_N], still[1], still[2], still[3] = 1.0, 0.0, half, half
+                code, n_ev = _end_step(WHERE_TOP, ep_top, st_top, z, still, t, mk * dt, q, q0,
+                                       acc, cx, events, n_ev, 16, dep_top)
+                # the block reaching the top (landing, or pinched by the face it rides):
+                # back to the transit's start, which the lattice takes
+                if code != LAT_OK or (st_top[S_PHASE] == PH_CONTACT) != on_top or (
+                        on_top and n_ev > n_before) or st_top[S_PHASE] == PH_PINCHED:
+                    for j in range(saved.shape[0]):
+                        st_top[j] = saved[j]
+                    cx[X_LAST_HORN], cx[X_FREE_HORN] = last_horn, free_horn
+                    cx[X_DIPS], cx[X_ROOT_EVALS] = dips, root_evals
+                    n_ev = n_before
+                    cx[X_CHECK] = mk
+                    cx[X_IN_QUIET] = 0.0
                     break
-        if (cx[X_JUMP] > 0.0 and check_jump <= 0 and st_top[S_PHASE] == PH_FREE
+                k += mk
+                done += 1
+                cx[X_QUIET_STEPS] += mk
+                cx[X_IMPULSE] += 2.0 * half * mk * dt     # the rock holds the static load
+                if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
+                    n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
+            if k >= k_end or done >= budget:
+                break
+        if (cx[X_JUMP] > 0.0 and cx[X_CHECK_JUMP] <= 0 and st_top[S_PHASE] == PH_FREE
                 and st_foot[S_PHASE] == PH_FREE and k * dt >= cx[X_SAMPLE_UNTIL]):
-            check_jump = n // 4
+            cx[X_CHECK_JUMP] = n // 4
             cx[X_ATTEMPTS] += 1.0
             jumped = _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt,
                                   k_end, cx, work, old_d, old_u, last)
@@ -1558,15 +1594,13 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
                 done += 1
                 cx[X_JUMPED] += jumped
                 continue
-        check_jump -= 1
-        check -= 1
-        if n_ev + 2 * STEP_EVENTS > events.shape[0]:
-            events = _reserve(events, n_ev + 2 * STEP_EVENTS)
+        cx[X_CHECK_JUMP] -= 1
+        cx[X_CHECK] -= 1
         code, n_ev = _step_ends(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k, q, q0,
                                 acc, cx, events, n_ev, dep_top, dep_foot)
         if code != LAT_OK:
             cx[X_STATUS] = code
-            return k, events, n_ev, samples, n_smp
+            return k, n_ev, n_smp, done
         k += 1
         done += 1
         cx[X_STEPS] += 1.0
@@ -1577,8 +1611,35 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
         elif st_top[S_PHASE] == PH_ON_HORN:
             cx[X_ON_HORN] += 1.0
         if every > 0 and k * dt <= cx[X_SAMPLE_UNTIL] and k % every == 0:
-            samples, n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
-    return k, events, n_ev, samples, n_smp
+            n_smp = _sample(samples, n_smp, k * dt, st_top, st_foot)
+    return k, n_ev, n_smp, done
+
+
+@njit
+def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, events, n_ev,
+        samples, n_smp, budget):
+    """Steps ``k0 .. k_end - 1`` of the lattice (``n`` cells, step ``dt``), at most about
+    ``budget`` of them: returns ``(k, events, n_ev, samples, n_smp)``; ``cx[X_STATUS]`` is set
+    when the run stops (:data:`rod.MESSAGES` codes).  The loop is :func:`_advance`'s; here its
+    scratch space is allocated, and room made in ``events`` and ``samples`` when it asks."""
+    q, q0, acc = np.zeros(Q_SIZE), np.zeros(Q_SIZE), np.zeros(A_SIZE)
+    saved = np.zeros(st_top.shape[0])
+    dep_top, dep_foot, still = np.zeros(W_SIZE), np.zeros(W_SIZE), np.zeros(W_SIZE)
+    work, last = np.zeros((7, 2 * n + 1)), np.zeros(W_SIZE)   # the jump's scratch space
+    old_d, old_u = np.zeros_like(down), np.zeros_like(up)
+    k = k0
+    done = 0
+    while True:
+        events = _reserve(events, n_ev + 2 * STEP_EVENTS)
+        samples = _reserve(samples, n_smp + 2)
+        k, n_ev, n_smp, did = _advance(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k,
+                                       k_end, cx, events, n_ev, samples, n_smp, budget - done,
+                                       q, q0, acc, saved, dep_top, dep_foot, still, work, last,
+                                       old_d, old_u)
+        done += did
+        if cx[X_STATUS] != 0.0 or k >= k_end or done >= budget:
+            return k, events, n_ev, samples, n_smp
+
 
 # ---------------------------------------------------------------------------------------------
 # The driver
