@@ -14,28 +14,29 @@ simulation:
   impact:
     stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
-# (2026-12-17, session 12: the lattice at its default 8 cells, the horn's gap by its band,
-# the ends' closed form without cancellation; 3 min on 2 cores)
+# (2026-12-17, session 13: the lattice at its default resolution (8 cells on this stem), the
+# events' instants by safeguarded regula falsi, the kernel's loop state kept between its
+# calls; 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 106927.97213186492
+  crushing_factor: 107290.8866180237
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 129916.25657172516
+      crushing_factor: 131587.56018575263
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 121445.64876183696
+      crushing_factor: 123806.21896687018
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 47473.60258610118
+      crushing_factor: 47777.76983772955
     marble:
-      threshold_factor: 1.0
-      crushing_factor: 82248.48842344795
+      threshold_factor: 1.5
+      crushing_factor: 46153.15571919347
     green rock:
       threshold_factor: 1.0
-      crushing_factor: 109921.86508540953
+      crushing_factor: 110313.06721037121
     granite:
       threshold_factor: 1.0
-      crushing_factor: 86816.95446273667
-  data_key: a045fd9de9bd40d8
+      crushing_factor: 86675.8734249275
+  data_key: 6916fcded07cc1dd

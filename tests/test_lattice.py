@@ -664,17 +664,47 @@ def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     the drill rates: ``configs/elastic-stem.yaml`` on the six library rocks, each rate within
     3.5 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
     and the six together consistent with no bias: the sum of the squared normalised
-    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 4.4, the
-    largest difference 1.35 errors).  4 cells fails it (granite 5.1 errors high, the sum
-    73): the resolution is not free below 8 (docs/model.md 5.7.4)."""
+    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 6.3, the
+    largest difference 1.7 errors; session 12's trajectories 4.4 and 1.35).  4 cells fails
+    it (granite 5.0 errors high, the sum 60): the resolution is not free below 8
+    (docs/model.md 5.7.4)."""
     _rates_agree_with_a_fine_lattice(8)
+
+
+def test_a_long_stems_default_resolution_keeps_its_rate():
+    """The default resolution is a step (at most 2.5 us, at least 8 cells:
+    :func:`lattice.default_cells`), not a count of cells: a 160 mm stem gets 13 cells, and on
+    granite its drill rate (the mean of 3 chaotic trajectories, the block's launch speed
+    perturbed by 1e-6) is 32 cells' within 2 % (measured over 8 trajectories each: 13 cells
+    0.3731 +- 0.0014, 64 cells 0.3750 +- 0.0010 mm/min).  At 8 cells (3.96 us steps, the
+    ends' time constants about 4 us) the same mean was 4.5 % high, 12 standard errors
+    (0.3921 +- 0.0010), and this test fails there."""
+    from pathlib import Path
+
+    path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
+    assert L.default_cells(0.16 / math.sqrt(2.0e11 / 7850.0)) == 13     # steel, 2.44 us
+    means = {}
+    for cells in (None, 32):
+        rates = []
+        for i in range(3):
+            sets = ["rock=granite", "stem.length=160 mm",
+                    f"simulation.impact.initial.ydot0={0.5 * (1 + 1e-6 * i)}"]
+            if cells:
+                sets.append(f"simulation.impact.stem_cells={cells}")
+            b = drilling.run_rock(load_config(path, sets)[0]).blows
+            rates.append(b.rate_m_s)
+        means[cells] = np.mean(rates)
+    assert abs(means[None] / means[32] - 1.0) < 0.02, means
 
 
 def _rates_agree_with_a_fine_lattice(cells):
     from pathlib import Path
 
     path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
-    assert load_config(path, [])[0].simulation.impact.stem_cells == 8
+    cfg = load_config(path, [])[0]
+    assert cfg.simulation.impact.stem_cells is None      # the default: 8 on this stem
+    m = cfg.stem.material
+    assert L.default_cells(cfg.stem.length / math.sqrt(m.youngs_modulus / m.density)) == 8
     chi2 = 0.0
     for rock in drilling.ROCKS:     # the paper's six
         rates = []

@@ -279,7 +279,9 @@ def solve(cfg, horn, progress=None, *, command: str = "impact",
     if solver == "lattice":
         from . import lattice
 
-        res = lattice.solve(params, cells=s.stem_cells, quiet=s.stem_quiet, progress=report,
+        cells = (s.stem_cells if s.stem_cells is not None
+                 else lattice.default_cells(params.rod.transit_time))
+        res = lattice.solve(params, cells=cells, quiet=s.stem_quiet, progress=report,
                             marks=[m - t0 for m in marks])
     else:
         res = R.solve(params, progress=report)

@@ -1644,6 +1644,20 @@ def run(ep_top, ep_foot, st_top, st_foot, down, up, z, dt, n, k0, k_end, cx, eve
 # ---------------------------------------------------------------------------------------------
 # The driver
 
+STEP_MAX = 2.5e-6
+"""The default resolution's largest step (s): :func:`default_cells`."""
+
+
+def default_cells(transit_time: float) -> int:
+    """The lattice's default cells for a stem of ``transit_time`` (s): the fewest whose step
+    is at most :data:`STEP_MAX`, and at least 8.  What sets the accuracy is the step against
+    the ends' time constants (the block on the top ``m / Z``, the foot on granite
+    ``(Z + c) / k2``, both about 4 us on the prototype), not the cells: the prototype's 100 mm
+    stem at 8 cells (2.48 us) has its drill rates those of 64 cells, a 160 mm stem at 8
+    (3.96 us) rates 4.5 % high on granite and at 13 (2.44 us) not (docs/model.md 5.7.4)."""
+    return max(8, math.ceil(transit_time / STEP_MAX))
+
+
 CHUNK = 200_000
 """Steps per call of the kernel: the driver checks the wall time and reports progress
 between calls."""
