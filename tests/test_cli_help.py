@@ -55,3 +55,16 @@ def test_option_rows_reads_wrapped_rows():
             "│ --help       Show this message and exit.     │\n╰──╯\n")
     assert option_rows(text) == ["--seed   N  Seed. Default: 0. [default: 0]",
                                  "--help       Show this message and exit."]
+
+
+def test_the_sweeps_help_lists_every_alias():
+    """``udrill sweep --help`` names every parameter alias the sweep takes (the list is the
+    sweep's own, :data:`ultradrill_cli.aliases.ALIASES`: it was written out by hand and had
+    lost stem_length, block_velocity and pressure_index)."""
+    from ultradrill_cli import sweep
+
+    r = udrill("sweep", "--help", env=WIDE)
+    assert r.returncode == 0, r.stderr
+    row = next(row for row in option_rows(r.stdout) if row.startswith("--param"))
+    names = row.split("an alias (", 1)[1].split(")", 1)[0].replace(" ", "").split(",")
+    assert names == list(sweep.ALIASES) and "stem_length" in names

@@ -25,29 +25,9 @@ from typing import Any
 import numpy as np
 
 from . import solvers
+from .aliases import ALIASES  # noqa: F401  (alias -> (dotted path, default solver))
 from .config import ConfigError, set_path, to_yaml, validate
 from .parallel import _quiet_loky_abort, _watch_parent, run_loky  # noqa: F401
-
-# alias -> (dotted config path, default solver)
-ALIASES: dict[str, tuple[str, str]] = {
-    "u0": ("simulation.impact.u0", "impact"),
-    "f": ("simulation.impact.f", "impact"),
-    "voltage": ("drive.voltage", "impedance"),
-    "block_mass": ("free_mass.mass", "impact"),
-    "mass_ratio": ("simulation.impact.mass_ratio", "impact"),
-    "alpha1": ("free_mass.alpha1", "impact"),
-    "alpha2": ("free_mass.alpha2", "impact"),
-    "spring_force": ("stem.spring_force", "impact"),
-    "preload": ("environment.preload", "impact"),
-    "gravity": ("environment.gravity", "impact"),
-    "rock": ("rock", "drill"),
-    "stem_diameter": ("stem.diameter", "impact"),
-    "stem_length": ("stem.length", "contact"),
-    "block_velocity": ("simulation.contact.block_velocity", "contact"),
-    "pressure_index": ("simulation.contact.pressure_index", "contact"),
-    "horn_length": ("transducer.horn[-1].length", "impedance"),
-    "rings": ("transducer.stack.rings", "impedance"),
-}
 
 #: bounds that a default range (no SPEC) is clipped to, by path
 BOUNDS = {"free_mass.alpha1": (0.0, 1.0), "free_mass.alpha2": (0.0, 1.0)}

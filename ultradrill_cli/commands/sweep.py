@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Optional
 import typer
 from rich.markup import escape
 
+from ..aliases import ALIASES
 from ._common import (
     EXIT_CASES_FAILED,
     EXIT_INTERRUPTED,
@@ -40,8 +41,7 @@ if TYPE_CHECKING:
     from ..config import DrillConfig
 
 ParamOpt = Annotated[Optional[list[str]], typer.Option(
-    "--param", help="NAME[=SPEC]: an alias (u0, f, voltage, block_mass, mass_ratio, alpha1, "
-    "alpha2, spring_force, preload, gravity, rock, stem_diameter, horn_length, rings) or a "
+    "--param", help=f"NAME[=SPEC]: an alias ({', '.join(ALIASES)}) or a "
     "dotted config path. SPEC: lo:hi:n, lo:hi:n:log or a,b,c, units allowed "
     "('10 um:30 um:5'). No SPEC: the config's value x (0.5 .. 1.5) in 5 steps. Repeatable "
     "(a full grid, or the --sample design).", show_default=False, metavar="NAME[=SPEC]")]
