@@ -492,7 +492,9 @@ def test_a_run_cut_into_calls_is_the_run_made_at_once(monkeypatch):
     phase) is kept between the calls, so the run cut into 7- and 13-step calls is the run
     made in one, to the bit: a rod set quiet on the rock and skipped (the block resting on
     it), and the default chain's free flights jumped.  (Before, each call started the checks
-    anew, and where the chunks fell moved the run.)"""
+    anew, and where the chunks fell moved the run.)  The ledger's marks are another matter:
+    a call that ends at a mark clips the flights' jump and the quiet transit there, which
+    moves the chaotic run at rounding (a review found it, session 13)."""
     from dataclasses import replace
 
     from ultradrill_cli import elastic_impact
@@ -675,8 +677,10 @@ def test_a_long_stems_default_resolution_keeps_its_rate():
     """The default resolution is a step (at most 2.5 us, at least 8 cells:
     :func:`lattice.default_cells`), not a count of cells: a 160 mm stem gets 13 cells, and on
     granite its drill rate (the mean of 3 chaotic trajectories, the block's launch speed
-    perturbed by 1e-6) is 32 cells' within 2 % (measured over 8 trajectories each: 13 cells
-    0.3731 +- 0.0014, 64 cells 0.3750 +- 0.0010 mm/min).  At 8 cells (3.96 us steps, the
+    perturbed by 1e-6) is 32 cells' within 2 % (32 cells: a fine enough reference, its rates
+    64 cells' within their errors; measured over 8 trajectories each, session 13 before the
+    free ends' steps in one piece: 13 cells 0.3731 +- 0.0014, 64 cells 0.3750 +- 0.0010
+    mm/min).  At 8 cells (3.96 us steps, the
     ends' time constants about 4 us) the same mean was 4.5 % high, 12 standard errors
     (0.3921 +- 0.0010), and this test fails there."""
     from pathlib import Path
@@ -1041,11 +1045,14 @@ def test_the_root_search_finds_the_bisections_root_in_fewer_evaluations():
     crossings.  Each instant found is a crossing to the last float (the force below 0 there,
     not below at the float before), and it is the bisection's own wherever the force's sign
     is monotone for 20 floats either side; where rounding makes it flicker (3 of the 135),
-    within 8 floats of it (measured: 2 differ, by at most 5).  In less than half the
-    bisection's evaluations (about 55 to the last float; 17 on average).  (Tried in session
-    12 and withdrawn: its runs stopped on the foot's crush and unload alternating at one
-    instant, 2 of 72 evaluations; the cause was the ends' closed form's rounding, since
-    mended (:func:`lattice._expo`); with it, 200 evaluations stop none, docs/model.md 5.7.4.)"""
+    within 8 floats of it (measured: none differ; without the clamp below, 2 by at most 5).
+    In less than half the bisection's evaluations (57 to the last float; measured 20.7 on
+    average, at most 30; 17.9 without the clamp of the secant's point 1/256 of the bracket
+    from its ends, 27 with a clamp of 1/16).  (Tried in session 12 and withdrawn: its runs
+    stopped on the foot's crush and unload alternating at one instant, 2 of 72 evaluations,
+    from the ends' closed form's rounding, since mended (:func:`lattice._expo`); unclamped,
+    1 of 200 evaluations then stopped on the face's rounding, clamped none of 362,
+    docs/model.md 5.7.4.)"""
     rng = np.random.default_rng(7)
     h = TAU / 8
     k2 = 3.56e9
@@ -1091,6 +1098,105 @@ def test_the_root_search_finds_the_bisections_root_in_fewer_evaluations():
         halvings.append(n_half)
     assert len(evals) > 100 and flickers < 0.1 * len(evals)
     assert np.mean(evals) < 0.5 * np.mean(halvings) and max(evals) < 4 * L.BISECTIONS
+
+
+def _random_row(rng, h, scale):
+    """A step's record: 1 to 4 segments, random split points and values (N)."""
+    row = np.zeros(L.W_SIZE)
+    ns = int(rng.integers(1, L.W_NSEG + 1))
+    cuts = np.sort(rng.uniform(0.0, h, ns - 1))
+    row[L.W_N] = ns
+    for j in range(ns):
+        row[1 + 3 * j] = 0.0 if j == 0 else cuts[j - 1]
+        row[2 + 3 * j], row[3 + 3 * j] = rng.uniform(-scale, scale, 2)
+    return row
+
+
+@pytest.mark.parametrize("where", ["top", "foot"])
+def test_a_free_ends_step_in_one_piece_is_the_stepped_one(where):
+    """A free end's step taken in one piece (:func:`lattice._free_step`: the foot off the
+    rock, the top with the block in flight near a vibrating horn on a free body) against the
+    same step taken segment by segment by the end's closed form (:func:`lattice._stretch`),
+    on 400 random records and states whose gaps range from far clear to closed: where the
+    bounds clear the step, the sent record and the end's state (position, velocity; the
+    block's and the body's) are the stepped step's to rounding; where the stepped step meets
+    an event the bounds never clear it (they are rigorous), and they clear most of the steps
+    whose gaps are wide."""
+    rng = np.random.default_rng(11)
+    h = TAU / 8
+    top = R.Top(kind="mass", mass=0.005, force=F0, gravity=9.81, gap=1e-4, horn_gap=2e-4,
+                horn_amplitude=2.2e-5, horn_frequency=16140.0, body_mass=1.2,
+                body_acceleration=-5.0)
+    foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
+    end = R.WHERE_TOP if where == "top" else R.WHERE_FOOT
+    ep = R._end_params(top, None) if where == "top" else R._end_params(None, foot)
+    q, q0, acc = np.zeros(L.Q_SIZE), np.zeros(L.Q_SIZE), np.zeros(L.A_SIZE)
+    events = np.zeros((2 * L.STEP_EVENTS, R.V_SIZE))
+    cleared = met = wide = wide_cleared = 0
+    for _ in range(400):
+        st = np.zeros(R.S_SIZE)
+        st[R.S_PHASE] = R.PH_FREE
+        arr = _random_row(rng, h, 3000.0)
+        reach = 2.0 * 3000.0 / Z * h            # the end's largest move over the step
+        gap = reach * rng.choice([-0.2, 0.1, 0.5, 1.0, 2.0, 5.0]) * rng.uniform(0.5, 1.5)
+        if where == "foot":
+            st[R.S_W], st[R.S_SURFACE], st[R.S_DR] = 1e-4, 1e-4 + gap, 0.0
+            if rng.uniform() < 0.3:             # the surface still relaxing
+                st[R.S_RELAX_N], st[R.S_RELAX_T] = rng.uniform(-50.0, 50.0), -2e-6
+        else:
+            st[R.S_W], st[R.S_MASS_X] = 0.0, -gap
+            st[R.S_MASS_V] = rng.uniform(-2.0, 2.0)
+            st[R.S_BODY_X], st[R.S_BODY_V] = rng.uniform(-1e-6, 1e-6), rng.uniform(-0.1, 0.1)
+            # the face (at E_HORN + body - A cos) from far above the block to just above it
+            ep[R.E_HORN] = st[R.S_MASS_X] - 2.2e-5 - reach * rng.choice([0.0, 0.3, 3.0])
+        clear_face = where == "foot" or (st[R.S_MASS_X] - ep[R.E_HORN] - 2.2e-5 > 2.0 * reach)
+        t = rng.uniform(0.0, 1e-3)
+        fast, slow = st.copy(), st.copy()
+        dep_f, dep_s = np.zeros(L.W_SIZE), np.zeros(L.W_SIZE)
+        cx = np.zeros(L.X_SIZE)
+        cx[L.X_TINY_F], cx[L.X_TINY_W], cx[L.X_SPLIT] = 1e-13 * 4e3, 1e-13 * 4e3 * TAU / Z, 0.0
+        cx[L.X_LAST_HORN] = cx[L.X_FREE_HORN] = -math.inf
+        cx[L.X_EVENT_CAP] = 2 * L.STEP_EVENTS
+        ok = L._free_step(end, ep, fast, Z, arr, t, h, cx, dep_f)
+        code, n_ev = L._end_step(end, ep, slow, Z, arr, t, h, q, q0, acc, cx, events, 0, 1,
+                                 dep_s)
+        assert code == 0
+        if gap > 1.5 * reach and clear_face:
+            wide += 1
+            wide_cleared += ok
+        if not ok:
+            np.testing.assert_array_equal(fast, st)         # nothing changed
+            met += n_ev > 0
+            continue
+        cleared += 1
+        assert n_ev == 0
+        assert dep_f[L.W_N] == dep_s[L.W_N]
+        np.testing.assert_allclose(dep_f, dep_s, rtol=1e-12, atol=1e-9)
+        for k in (R.S_W, R.S_VEL, R.S_MASS_X, R.S_MASS_V, R.S_BODY_X, R.S_BODY_V, R.S_N):
+            assert fast[k] == pytest.approx(slow[k], rel=1e-12, abs=1e-18), k
+    assert cleared > 100 and met > 20 and wide_cleared > 0.9 * wide, (cleared, met, wide)
+
+
+def test_the_free_ends_steps_in_one_piece_are_the_stepped_run():
+    """The default chain (100 ms, the block and the horn, the body free) with free ends'
+    steps taken in one piece where bounds clear them, and segment by segment: the same
+    events to rounding (the chain is chaotic: its first 20), and most free steps taken in
+    one piece."""
+    from dataclasses import replace
+
+    from ultradrill_cli import elastic_impact
+
+    cfg = load_config(None, ["stem.model=elastic", "simulation.impact.duration=100 ms"])[0]
+    p = replace(elastic_impact.rod_params(cfg, drilling.horn_motion(cfg))[0], sample_dt=0.0,
+                sample_until=0.0)
+    one = L.solve(p, cells=8)
+    stepped = L.solve(p, cells=8, free_steps=False)
+    assert stepped.counters["free_steps"] == 0
+    assert one.counters["free_steps"] > 0.5 * one.counters["steps"]
+    assert list(one.event_kind[:20]) == list(stepped.event_kind[:20])
+    np.testing.assert_allclose(one.event_t[:20], stepped.event_t[:20], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(one.event_rows[:20, R.V_TOP_MASS_X],
+                               stepped.event_rows[:20, R.V_TOP_MASS_X], rtol=0, atol=1e-12)
 
 
 def test_how_far_a_steps_displacement_bows_from_its_chord():

@@ -496,9 +496,9 @@ class ImpactSettings(Strict):
     stem_cells: Annotated[int, Field(ge=4, le=4096)] | None = Field(
         None, description="stem_solver lattice: cells along the stem (time step = transit "
         "time / stem_cells); null: the fewest giving a step of at most 2.5 us, and at least "
-        "8 (the prototype's 100 mm stem: 8; a 160 mm one: 13): a blow's peak force and depth "
-        "to about 3e-3, the drill rates those of 64 cells within their errors; 32 for finer "
-        "force histories, docs/model.md 5.7.4")
+        "8 (the prototype's 100 mm stem: 8; a 160 mm one: 13). On the prototype a blow's "
+        "peak force and depth to about 3e-3 and the drill rates those of 64 cells within "
+        "their errors; 32 for finer force histories, docs/model.md 5.7.4")
     stem_quiet: Annotated[Number, Field(ge=0, le=1e-3)] = Field(
         1e-6, description="stem_solver lattice: a stem resting on the rock whose waves are "
         "all within stem_quiet of the force scale of static is set static and skipped until "

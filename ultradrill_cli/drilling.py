@@ -661,6 +661,14 @@ def data_key(cfgs: list[DrillConfig]) -> str:
                 del parts[-1]["stem"]["damping"]    # lossless: the digests of before it
             if imp.get("stem_solver") == "lattice":
                 imp["stem_solver"] = None   # null runs the lattice in the drill: the same chain
+            if imp.get("stem_cells") is None:
+                # the default resolution: the cells it gives, so that a change to its rule
+                # (lattice.STEP_MAX) invalidates the fits made with it
+                from . import lattice
+
+                m = c.stem.material
+                imp["stem_cells"] = lattice.default_cells(
+                    c.stem.length / math.sqrt(m.youngs_modulus / m.density))
         if imp.get("foot_radiation") is True and imp.get("contact_stiffness") is None:
             del imp["foot_radiation"], imp["contact_stiffness"]
         parts[-1]["sim"] = {"drill": {k: raw["simulation"]["drill"][k]

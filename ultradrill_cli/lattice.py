@@ -154,8 +154,9 @@ energy exactly."""
  X_SAMPLE_UNTIL, X_STATUS, X_IMPULSE, X_QUIETS, X_PRELOAD, X_JUMP, X_JUMPED, X_ON_ROCK,
  X_ON_TOP, X_SPLIT, X_LAST_HORN, X_EVENT_CAP, X_OVERFLOW, X_ON_HORN, X_ATTEMPTS,
  X_DIPS, X_DECAY, X_DAMPED, X_LUMPED, X_LUMPS, X_SKIPPED, X_ROOT_EVALS, X_FREE_HORN,
- X_CHECK, X_CHECK_JUMP, X_IN_QUIET, X_QUIET_HALF) = range(34)
-X_SIZE = 34
+ X_CHECK, X_CHECK_JUMP, X_IN_QUIET, X_QUIET_HALF, X_FREE_FAST,
+ X_FREE_STEPS) = range(36)
+X_SIZE = 36
 """``X_DECAY``: the material damping's factor ``exp(-sigma tau)`` on the rod's vibration, taken
 once a transit (at the steps ``k = 0 mod n``, :func:`_deviation`; 1: lossless); ``X_DAMPED`` the
 energy it took (J); ``X_LUMPED`` the last step it was taken at; ``X_LUMPS`` how often;
@@ -166,7 +167,9 @@ top, ``X_FREE_HORN`` the last in the present flight (the zeno rules'; -inf: none
 ``X_CHECK``, ``X_CHECK_JUMP``: the steps before the quiet state and the flight's jump are
 next looked for; ``X_IN_QUIET``: 0, or the quiet phase's (1: the block off the top, 2: on it),
 ``X_QUIET_HALF`` its static wave (N): the loop's state, kept here so that a run cut into calls
-(:func:`_advance`, :func:`run`, the driver's chunks) is the run made at once."""
+(:func:`_advance`, :func:`run`, the driver's chunks) is the run made at once.
+``X_FREE_FAST``: 1 where a free end's step may be taken in one piece (:func:`_free_step`),
+``X_FREE_STEPS`` how many were."""
 
 LAT_OK, LAT_CHATTER = 0, 2
 """The kernel's status codes: the rod solver's (:data:`rod.MESSAGES`)."""
@@ -728,9 +731,12 @@ def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b, fa, fb):
     there): ``(b, evaluations)``, ``b`` the bracket's end once it holds no float between its
     ends (or after :data:`BISECTIONS` halvings' worth of evaluations).  Safeguarded regula
     falsi (Illinois: the end kept twice has its value halved), with a bisection every fourth
-    step and wherever the secant point falls outside the bracket: the bracket halves at least
-    every four evaluations, and on a smooth crossing it closes in a few.  The side of each
-    point is decided by the event's own test (below ``-tiny``), as a plain bisection's."""
+    step and wherever the secant point falls outside the bracket, and the secant's point kept
+    1/256 of the bracket from its ends (a probe beside an end of a wide bracket can meet an
+    event function at its rounding: the face's gap, docs/model.md 5.7.4): the bracket halves
+    at least every four evaluations, and a smooth crossing closes to the last float in about
+    20 (bisection: about 55).  The side of each point is decided by the event's own test
+    (below ``-tiny``), as a plain bisection's."""
     side = 0
     it = 0
     while it < 4 * BISECTIONS:
@@ -738,8 +744,8 @@ def _root(where, ep, st, z, a0, a1, t0, q, e, tiny, a, b, fa, fb):
         if mid <= a or mid >= b:
             break
         if it % 4 != 3 and fa > 0.0 and fb < 0.0:
-            # the secant's point, kept a sixteenth of the bracket from its ends
-            w = (b - a) * 0.0625
+            # the secant's point, kept 1/256 of the bracket from its ends
+            w = (b - a) * 0.00390625
             sec = a + (b - a) * (fa / (fa - fb))
             mid = a + w if not sec > a + w else (b - w if not sec < b - w else sec)
             if not a < mid < b:
@@ -954,11 +960,101 @@ def _stretch(where, ep, st, z, a_start, a_end, t, s_from, s_to, q, q0, acc, cx, 
 
 
 @njit(nrt=False)
+def _free_step(where, ep, st, z, arr, t, h, cx, dep):
+    """A free end's step in one piece where bounds show it meets nothing: the foot off the
+    rock, the top with the block in flight (its landing, and the face's band), over the step
+    ``[t, t + h]`` with the wave ``arr`` arriving.  The free foot sends what arrives negated,
+    the free top ``f0`` less it (:func:`_foot_at`, :func:`_top_at`), so the sent record is the
+    arriving one's segments mapped, and the end moves by the exact integral of its velocity;
+    the block and the body move on their parabolas.  The bounds: over each segment the end's
+    velocity lies between its values at the segment's ends (a line), so its displacement
+    over the step lies between the sums of the segments' lengths times the velocity's least
+    and largest value (or 0); the block's and the body's between their parabolas' bounds.
+    Returns False, and changes nothing, where a gap's bound does not clear its tolerance
+    (the step is then taken segment by segment, :func:`_stretch`)."""
+    n_seg = int(arr[W_N])
+    f0 = ep[E_F0]
+    foot = where == WHERE_FOOT
+    lo_w, hi_w, moved = 0.0, 0.0, 0.0
+    for j in range(n_seg):
+        s0 = arr[1 + 3 * j]
+        s1 = arr[1 + 3 * (j + 1)] if j + 1 < n_seg else h
+        ln = s1 - s0
+        if not ln > 0.0:
+            continue
+        a, b = arr[2 + 3 * j], arr[3 + 3 * j]
+        if foot:            # v = 2 d / Z
+            va, vb = 2.0 * a / z, 2.0 * b / z
+        else:               # v = (f0 - 2 a) / Z
+            va, vb = (f0 - 2.0 * a) / z, (f0 - 2.0 * b) / z
+        hi_w += _larger(_larger(va, vb), 0.0) * ln
+        lo_w += -_larger(_larger(-va, -vb), 0.0) * ln
+        moved += 0.5 * (va + vb) * ln
+    tiny = cx[X_TINY_W]
+    slack = tiny + 1e-12 * (abs(st[S_W]) + abs(hi_w) + abs(lo_w))
+    g = ep[E_GRAV]
+    if foot:
+        gap = st[S_SURFACE] + st[S_DR] - st[S_W] - hi_w
+        c = ep[E_DAMP]
+        if c > 0.0 and st[S_RELAX_N] != 0.0:     # the surface still relaxing (_foot_at)
+            lam = ep[E_K2] / c
+            c_rel = (st[S_RELAX_N] / ep[E_K2]) * math.exp(-lam * (t - st[S_RELAX_T]))
+            gap += c_rel * math.exp(-lam * h) if c_rel > 0.0 else c_rel
+        if not gap > slack:
+            return False
+    else:
+        v0, x0 = st[S_MASS_V], st[S_MASS_X]
+        up_x = _larger(v0, 0.0) * h + _larger(g, 0.0) * 0.5 * h * h
+        if not st[S_W] + lo_w - x0 - up_x > slack:
+            return False
+        if not math.isinf(ep[E_HORN]):
+            # the block clear of the face's whole band (:func:`_face_gap`)
+            dn_x = -_larger(-v0, 0.0) * h - _larger(-g, 0.0) * 0.5 * h * h
+            up_b = 0.0
+            if ep[E_BODY_M] > 0.0:
+                up_b = (st[S_BODY_X] + _larger(st[S_BODY_V], 0.0) * h
+                        + _larger(ep[E_BODY_A], 0.0) * 0.5 * h * h)
+            band = x0 + dn_x - (ep[E_HORN] + up_b + ep[E_HAMP])
+            if not band > slack + 1e-12 * (abs(x0) + abs(ep[E_HORN]) + ep[E_HAMP]):
+                return False
+    # clear: the sent record, the end's state at the step's end
+    n_out = 0
+    last = 0.0
+    for j in range(n_seg):
+        s0 = arr[1 + 3 * j]
+        s1 = arr[1 + 3 * (j + 1)] if j + 1 < n_seg else h
+        if not s1 > s0:
+            continue
+        a, b = arr[2 + 3 * j], arr[3 + 3 * j]
+        dep[1 + 3 * n_out] = s0 if n_out > 0 else 0.0
+        if foot:
+            dep[2 + 3 * n_out], dep[3 + 3 * n_out] = -a, -b
+        else:
+            dep[2 + 3 * n_out], dep[3 + 3 * n_out] = f0 - a, f0 - b
+        last = b
+        n_out += 1
+    dep[W_N] = n_out
+    st[S_W] += moved
+    st[S_N] = 0.0
+    st[S_VEL] = 2.0 * last / z if foot else (f0 - 2.0 * last) / z
+    if not foot:
+        if ep[E_BODY_M] > 0.0:
+            st[S_BODY_X], st[S_BODY_V] = _body(ep, st, h, t + h)
+        st[S_MASS_X] = st[S_MASS_X] + st[S_MASS_V] * h + 0.5 * g * h * h
+        st[S_MASS_V] = st[S_MASS_V] + g * h
+    return True
+
+
+@njit(nrt=False)
 def _end_step(where, ep, st, z, arr, t, h, q, q0, acc, cx, events, n_ev, n_samp, dep):
     """One end over the step ``[t, t + h]``, the arriving wave ``arr`` (a step's record,
     :data:`W_SIZE`); the wave it sends into ``dep`` (the same form): ``(code, n_ev)``; the
     events into ``events``, which must have room for :data:`STEP_EVENTS` more (the run stops
     as chattering beyond)."""
+    if cx[X_FREE_FAST] > 0.0 and st[S_PHASE] == PH_FREE and _free_step(where, ep, st, z, arr,
+                                                                        t, h, cx, dep):
+        cx[X_FREE_STEPS] += 1.0
+        return LAT_OK, n_ev
     dep[W_N] = 0.0
     n_seg = int(arr[W_N])
     code, out = LAT_OK, 0.0
@@ -1655,7 +1751,7 @@ def default_cells(transit_time: float) -> int:
     ``(Z + c) / k2``, both about 4 us on the prototype), not the cells: the prototype's 100 mm
     stem at 8 cells (2.48 us) has its drill rates those of 64 cells, a 160 mm stem at 8
     (3.96 us) rates 4.5 % high on granite and at 13 (2.44 us) not (docs/model.md 5.7.4)."""
-    return max(8, math.ceil(transit_time / STEP_MAX))
+    return min(4096, max(8, math.ceil(transit_time / STEP_MAX)))
 
 
 CHUNK = 200_000
@@ -1664,7 +1760,7 @@ between calls."""
 
 
 def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
-          progress=None) -> R.RodResult:
+          progress=None, free_steps: bool = True) -> R.RodResult:
     """The run of ``p`` (the rod solver's parameters: its rod, ends and limits) on the lattice
     of ``cells`` cells (``dt = tau / cells``), the quiet rod jumped when its waves are within
     ``quiet`` times the force scale of the static state (0: never).
@@ -1679,7 +1775,9 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     ``damping_lumps``).  Ends: a ``mass`` top in direct contact (or its block in flight, a vibrating
     horn and a free body), a ``rock`` foot.
     ``p.jump``: the free flights of stem and block are jumped (:func:`_flight_jump`; only
-    past ``p.sample_until``); counter ``jumped_steps``.
+    past ``p.sample_until``); counter ``jumped_steps``.  ``free_steps``: a free end's step is
+    taken in one piece where bounds show it meets nothing (:func:`_free_step`); counter
+    ``free_steps`` (end-steps so taken).
     ``p.kernel = "python"`` runs the same functions uncompiled."""
     rod, top, foot = p.rod, p.top, p.foot
     if top.kind != "mass" or not math.isinf(top.contact_stiffness) or top.history:
@@ -1708,6 +1806,7 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
     cx[X_QUIET] = quiet * scale
     cx[X_PRELOAD] = p.preload
     cx[X_JUMP] = 1.0 if p.jump else 0.0
+    cx[X_FREE_FAST] = 1.0 if free_steps else 0.0
     cx[X_DECAY] = math.exp(-rod.damping_rate * tau)
     cx[X_LUMPED] = -1.0
     cx[X_LAST_HORN] = cx[X_FREE_HORN] = -math.inf      # no impact on the face yet
@@ -1804,7 +1903,8 @@ def solve(p: R.RodParams, cells: int = 32, quiet: float = 1e-6, marks=(),
                     jump_attempts=int(cx[X_ATTEMPTS]), dips=int(cx[X_DIPS]),
                     damping_lumps=int(cx[X_LUMPS]), damping_skipped=int(cx[X_SKIPPED]),
                     split_overflows=int(cx[X_OVERFLOW]), root_evals=int(cx[X_ROOT_EVALS]),
-                    windows=int(k // cells), cells=cells, dt=dt)
+                    windows=int(k // cells), cells=cells, dt=dt,
+                    free_steps=int(cx[X_FREE_STEPS]))
     return R.RodResult(
         status=status, message=R.MESSAGES[status], params=p,
         event_t=ev[:, R.V_T].copy(),
