@@ -15,28 +15,28 @@ simulation:
     stem_solver: lattice   # udrill impact on this config too (the exact solver: tens of ms)
 # written by: udrill drill configs/elastic-stem.yaml --rock all --calibrate --save-calibration
 # (2026-12-17, session 13: the lattice at its default resolution (8 cells on this stem), the
-# events' instants by safeguarded regula falsi, the kernel's loop state kept between its
-# calls; 3 min on 2 cores)
+# events' instants by safeguarded regula falsi, free ends' steps in one piece where bounds
+# clear them; 3 min on 2 cores)
 calibration:
   threshold_factor: 1.0
-  crushing_factor: 107290.8866180237
+  crushing_factor: 108311.46086549059
   leave_one_out:
     red brick:
       threshold_factor: 1.0
-      crushing_factor: 131587.56018575263
+      crushing_factor: 130160.79172490863
     sandstone:
       threshold_factor: 1.0
-      crushing_factor: 123806.21896687018
+      crushing_factor: 122067.51651657932
     melaleuca stone:
       threshold_factor: 2.0
-      crushing_factor: 47777.76983772955
+      crushing_factor: 47891.31192366859
     marble:
-      threshold_factor: 1.5
-      crushing_factor: 46153.15571919347
-    green rock:
       threshold_factor: 1.0
-      crushing_factor: 110313.06721037121
+      crushing_factor: 83319.80375757061
+    green rock:
+      threshold_factor: 1.5
+      crushing_factor: 65884.93698564927
     granite:
       threshold_factor: 1.0
-      crushing_factor: 86675.8734249275
-  data_key: 6916fcded07cc1dd
+      crushing_factor: 88521.57262458342
+  data_key: a045fd9de9bd40d8

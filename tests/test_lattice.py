@@ -666,39 +666,40 @@ def test_the_drill_rates_on_the_default_cells_are_a_fine_lattices():
     the drill rates: ``configs/elastic-stem.yaml`` on the six library rocks, each rate within
     3.5 combined standard errors (batch means, ``drilling.rate_stderr``) of the 64-cell rate,
     and the six together consistent with no bias: the sum of the squared normalised
-    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 6.3, the
-    largest difference 1.7 errors; session 12's trajectories 4.4 and 1.35).  4 cells fails
-    it (granite 5.0 errors high, the sum 60): the resolution is not free below 8
+    differences below the chi-square's 99th percentile for 6, 16.8 (measured: 6.9, the
+    largest difference 1.6 errors; session 12's trajectories 4.4 and 1.35).  4 cells fails
+    it (granite 5.1 errors high, the sum 44): the resolution is not free below 8
     (docs/model.md 5.7.4)."""
     _rates_agree_with_a_fine_lattice(8)
 
 
-def test_a_long_stems_default_resolution_keeps_its_rate():
+def test_the_default_resolution_keeps_a_blows_accuracy_on_any_stem():
     """The default resolution is a step (at most 2.5 us, at least 8 cells:
-    :func:`lattice.default_cells`), not a count of cells: a 160 mm stem gets 13 cells, and on
-    granite its drill rate (the mean of 3 chaotic trajectories, the block's launch speed
-    perturbed by 1e-6) is 32 cells' within 2 % (32 cells: a fine enough reference, its rates
-    64 cells' within their errors; measured over 8 trajectories each, session 13 before the
-    free ends' steps in one piece: 13 cells 0.3731 +- 0.0014, 64 cells 0.3750 +- 0.0010
-    mm/min).  At 8 cells (3.96 us steps, the
-    ends' time constants about 4 us) the same mean was 4.5 % high, 12 standard errors
-    (0.3921 +- 0.0010), and this test fails there."""
-    from pathlib import Path
-
-    path = str(Path(__file__).parents[1] / "configs" / "elastic-stem.yaml")
-    assert L.default_cells(0.16 / math.sqrt(2.0e11 / 7850.0)) == 13     # steel, 2.44 us
-    means = {}
-    for cells in (None, 32):
-        rates = []
-        for i in range(3):
-            sets = ["rock=granite", "stem.length=160 mm",
-                    f"simulation.impact.initial.ydot0={0.5 * (1 + 1e-6 * i)}"]
-            if cells:
-                sets.append(f"simulation.impact.stem_cells={cells}")
-            b = drilling.run_rock(load_config(path, sets)[0]).blows
-            rates.append(b.rate_m_s)
-        means[cells] = np.mean(rates)
-    assert abs(means[None] / means[32] - 1.0) < 0.02, means
+    :func:`lattice.default_cells`), not a count of cells, because the step against the ends'
+    time constants (the block on the top ``m / Z``, the foot ``(Z + c) / k2``, some 4 us) is
+    what sets a blow's accuracy.  One blow (6 m/s, 5 g, granite-like law) against the exact
+    solver on 60, 100, 160 and 200 mm stems: at the default (8, 8, 13, 16 cells) the peak
+    force, release and depth are within 4e-3 (measured: at most 3.0e-3), while 8 cells on the
+    160 and 200 mm stems (3.96 and 4.95 us) miss the peak by more than 1e-2 (1.3e-2, 1.4e-2;
+    on the chain, a 160 mm stem's granite rate at 8 cells was 4.5 % high, docs/model.md
+    5.7.4)."""
+    cells_of = {}
+    for length in (0.06, 0.1, 0.16, 0.2):
+        rod = R.Rod(length=length, area=STEEL.area, density=STEEL.density,
+                    youngs_modulus=STEEL.youngs_modulus)
+        top = R.Top(kind="mass", mass=0.005, velocity=6.0, force=F0)
+        foot = R.Foot(kind="rock", k1=K1, k2=K2, threshold=FC, removal=True, damping=315.0)
+        p = R.RodParams(rod, top, foot, preload=F0, duration=60 * rod.transit_time)
+        exact = figures(R.solve(p))
+        cells = cells_of[length] = L.default_cells(rod.transit_time)
+        for n in {cells, 8}:
+            f = figures(L.solve(p, cells=n, quiet=0.0))
+            err = {k: abs(f[k] / exact[k] - 1.0) for k in ("peak_n", "release_s", "advance_m")}
+            if n == cells:
+                assert max(err.values()) < 4e-3, (length, n, err)
+            else:
+                assert err["peak_n"] > 1e-2, (length, n, err)
+    assert cells_of == {0.06: 8, 0.1: 8, 0.16: 13, 0.2: 16}
 
 
 def _rates_agree_with_a_fine_lattice(cells):
