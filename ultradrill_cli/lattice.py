@@ -297,6 +297,16 @@ def _face_gap(ep, st, s, t, x):
 
 
 @njit(nrt=False)
+def _free_end(foot, f0, z, a):
+    """A free end's law, the wave ``a`` (N) arriving: ``(sent wave, velocity)``.  The free foot
+    sends what arrives negated and moves at ``2 a / Z``; the free top, pushed by ``f0``, sends
+    ``f0 - a`` and moves at ``(f0 - 2 a) / Z`` (down the rod, (M60))."""
+    if foot:
+        return -a, 2.0 * a / z
+    return f0 - a, (f0 - 2.0 * a) / z
+
+
+@njit(nrt=False)
 def _top_at(ep, st, z, a0, a1, s, t0, q):
     """The top at local time ``s`` of a stretch starting at ``t0`` in state ``st``, the wave
     arriving from below ``a0 + a1 s``; returns the kinds of its two event functions (-1:
@@ -334,8 +344,7 @@ def _top_at(ep, st, z, a0, a1, s, t0, q):
         return k0, k1
     q[Q_LAM], q[Q_CV], q[Q_CO], q[Q_CN] = 0.0, 0.0, 0.0, 0.0
     q[Q_N] = 0.0
-    q[Q_OUT] = f0 - a
-    q[Q_VEL] = (f0 - 2.0 * a) / z
+    q[Q_OUT], q[Q_VEL] = _free_end(False, f0, z, a)
     q[Q_W] = st[S_W] + ((f0 - 2.0 * a0) * s - a1 * s * s) / z
     if ph == PH_ON_HORN:
         wt = ep[E_HW] * t + ep[E_HPH]
@@ -459,9 +468,8 @@ def _foot_at(ep, st, z, d0, d1, s, t0, q):
         # (:func:`_dip2`)
         q[Q_SHAPE], q[Q_C0], q[Q_K0] = 1.0, 0.0, -2.0 * d1 / z
         q[Q_N] = 0.0
-        q[Q_VEL] = 2.0 * d / z
+        q[Q_OUT], q[Q_VEL] = _free_end(True, 0.0, z, d)
         q[Q_W] = st[S_W] + 2.0 * (d0 * s + 0.5 * d1 * s * s) / z
-        q[Q_OUT] = -d
         gap = st[S_SURFACE] + st[S_DR] - q[Q_W]
         if c > 0.0 and st[S_RELAX_N] != 0.0:
             lam = k2 / c
@@ -982,11 +990,8 @@ def _free_step(where, ep, st, z, arr, t, h, cx, dep):
         ln = s1 - s0
         if not ln > 0.0:
             continue
-        a, b = arr[2 + 3 * j], arr[3 + 3 * j]
-        if foot:            # v = 2 d / Z
-            va, vb = 2.0 * a / z, 2.0 * b / z
-        else:               # v = (f0 - 2 a) / Z
-            va, vb = (f0 - 2.0 * a) / z, (f0 - 2.0 * b) / z
+        va = _free_end(foot, f0, z, arr[2 + 3 * j])[1]
+        vb = _free_end(foot, f0, z, arr[3 + 3 * j])[1]
         hi_w += _larger(_larger(va, vb), 0.0) * ln
         lo_w += -_larger(_larger(-va, -vb), 0.0) * ln
         moved += 0.5 * (va + vb) * ln
@@ -1025,18 +1030,15 @@ def _free_step(where, ep, st, z, arr, t, h, cx, dep):
         s1 = arr[1 + 3 * (j + 1)] if j + 1 < n_seg else h
         if not s1 > s0:
             continue
-        a, b = arr[2 + 3 * j], arr[3 + 3 * j]
         dep[1 + 3 * n_out] = s0 if n_out > 0 else 0.0
-        if foot:
-            dep[2 + 3 * n_out], dep[3 + 3 * n_out] = -a, -b
-        else:
-            dep[2 + 3 * n_out], dep[3 + 3 * n_out] = f0 - a, f0 - b
-        last = b
+        dep[2 + 3 * n_out] = _free_end(foot, f0, z, arr[2 + 3 * j])[0]
+        dep[3 + 3 * n_out] = _free_end(foot, f0, z, arr[3 + 3 * j])[0]
+        last = arr[3 + 3 * j]
         n_out += 1
     dep[W_N] = n_out
     st[S_W] += moved
     st[S_N] = 0.0
-    st[S_VEL] = 2.0 * last / z if foot else (f0 - 2.0 * last) / z
+    st[S_VEL] = _free_end(foot, f0, z, last)[1]
     if not foot:
         if ep[E_BODY_M] > 0.0:
             st[S_BODY_X], st[S_BODY_V] = _body(ep, st, h, t + h)
@@ -1514,8 +1516,8 @@ def _flight_jump(ep_top, ep_foot, st_top, st_foot, down, up, k, n, z, dt, k_end,
     st_foot[S_W] += (lin_f + quad * x) * x - u0_f + big_w * uf
     if decay < 1.0:
         cx[X_LUMPS] += lumps
-    st_top[S_VEL] = (f0 - 2.0 * a_end) / z
-    st_foot[S_VEL] = 2.0 * d_end / z
+    st_top[S_VEL] = _free_end(False, f0, z, a_end)[1]
+    st_foot[S_VEL] = _free_end(True, f0, z, d_end)[1]
     if decay < 1.0:
         # what the damping took: the top force's work less what the rod gained
         cx[X_DAMPED] += f0 * moved_t - (rod_energy(down, up, k + shift, n, z, dt) - e_before)
